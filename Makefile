@@ -1,0 +1,43 @@
+# Two commands set everything up on a fresh Debian machine:
+#   make demo   installs what is missing, then runs the effect over the bundled captures
+#   make test   installs what is missing, then runs the test suite
+# Both are idempotent and print what they install.
+
+SHELL := /bin/bash
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+DEB_PACKAGES := mesa-vulkan-drivers libvulkan1 vulkan-tools glslang-tools spirv-tools spirv-cross vulkan-validationlayers
+
+.PHONY: demo test deps debs venv clean
+
+deps: debs venv
+
+debs:
+	@missing=""; for p in $(DEB_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make: installing Debian packages:$$missing"; \
+	  SUDO=""; [ "$$(id -u)" = 0 ] || SUDO=sudo; \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing >/dev/null; \
+	fi
+
+venv: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@[ -x $(PY) ] || { echo "make: creating $(VENV) (python3 -m venv)"; python3 -m venv $(VENV); }
+	@echo "make: installing the harness and its pinned dependencies into $(VENV)"
+	@$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
+	@touch $(STAMP)
+
+demo: deps
+	$(VENV)/bin/ssilvb run --out out/demo
+	$(VENV)/bin/ssilvb run --out out/demo-normals --set DebugView=2
+	@echo "demo: open out/demo/*/final.png (the effect) and out/demo-normals/*/final.png (reconstructed normals)"
+
+test: deps
+	$(PY) -m pytest -q
+
+clean:
+	rm -rf out .cache

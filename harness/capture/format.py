@@ -1,0 +1,248 @@
+"""The capture format: one captured frame in a folder (see captures/README.md for the specification).
+
+    capture.json   metadata (format, version, size, camera, ReShade depth settings, colour encoding)
+    colour.exr     what the game presented to the post-process: channels R, G, B (A optional), half or float
+    depth.exr      the raw depth buffer as the effect's DEPTH texture sees it: one 32-bit float channel Z
+
+Row 0 of both images is the top of the screen. Nothing outside this module parses capture files.
+Everything read is untrusted: sizes and channels are checked from the EXR header before pixels are read.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CaptureError
+
+FORMAT_NAME = "ssilvb-capture"
+FORMAT_VERSION = 1
+MAX_PIXELS = 8192 * 8192
+COLOUR_ENCODINGS = ("srgb", "linear")
+# The global depth settings of ReShade.fxh a capture may declare, with their allowed ranges.
+RESHADE_DEPTH_KEYS = {
+    "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": (0, 1), "RESHADE_DEPTH_INPUT_IS_MIRRORED": (0, 1),
+    "RESHADE_DEPTH_INPUT_IS_REVERSED": (0, 1), "RESHADE_DEPTH_INPUT_IS_LOGARITHMIC": (0, 1),
+    "RESHADE_DEPTH_MULTIPLIER": (1e-6, 1e6), "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": (1.0, 1e9),
+    "RESHADE_DEPTH_INPUT_X_SCALE": (1e-3, 1e3), "RESHADE_DEPTH_INPUT_Y_SCALE": (1e-3, 1e3),
+    "RESHADE_DEPTH_INPUT_X_OFFSET": (-1.0, 1.0), "RESHADE_DEPTH_INPUT_Y_OFFSET": (-1.0, 1.0),
+    "RESHADE_DEPTH_INPUT_X_PIXEL_OFFSET": (-1e4, 1e4), "RESHADE_DEPTH_INPUT_Y_PIXEL_OFFSET": (-1e4, 1e4),
+}
+# Camera metadata: what a game does not tell ReShade. Effects bind uniforms to these keys with the
+# annotation `capture = "<key>"`.
+CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6, 1e12)}
+_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@dataclass
+class Capture:
+    name: str
+    path: Path
+    width: int
+    height: int
+    camera: dict
+    reshade_depth: dict
+    colour_encoding: str
+    colour: np.ndarray = field(repr=False)  # (H, W, 3) float32
+    depth: np.ndarray = field(repr=False)   # (H, W) float32, raw
+    description: str = ""
+
+    def definitions(self) -> dict[str, str]:
+        """The capture's ReShade depth settings as preprocessor definitions."""
+        return {k: _macro(v) for k, v in self.reshade_depth.items()}
+
+
+def _macro(v) -> str:
+    if isinstance(v, bool):
+        return str(int(v))
+    if isinstance(v, int):
+        return str(v)
+    return repr(float(v))
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Reading
+
+def read_metadata(folder: Path) -> dict:
+    """capture.json, checked; raises CaptureError naming the file and the problem."""
+    meta_path = Path(folder) / "capture.json"
+    if not meta_path.is_file():
+        raise CaptureError(f"{meta_path}: missing (a capture folder needs capture.json)")
+    if meta_path.stat().st_size > 1 << 20:
+        raise CaptureError(f"{meta_path}: larger than 1 MiB, not capture metadata")
+    try:
+        meta = json.loads(meta_path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError) as e:
+        raise CaptureError(f"{meta_path}: not valid JSON ({e})") from None
+    problems = _check_metadata(meta)
+    if problems:
+        raise CaptureError(f"{meta_path}: " + "; ".join(problems))
+    return meta
+
+
+def _check_metadata(meta) -> list[str]:
+    p: list[str] = []
+    if not isinstance(meta, dict):
+        return ["top level must be an object"]
+    if meta.get("format") != FORMAT_NAME:
+        p.append(f"'format' must be {FORMAT_NAME!r}")
+    if meta.get("version") != FORMAT_VERSION:
+        p.append(f"'version' must be {FORMAT_VERSION} (got {meta.get('version')!r})")
+    for k in ("width", "height"):
+        v = meta.get(k)
+        if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+            p.append(f"'{k}' must be a positive integer")
+    if not p and meta["width"] * meta["height"] > MAX_PIXELS:
+        p.append(f"{meta['width']}x{meta['height']} exceeds the limit of {MAX_PIXELS} pixels")
+    cam = meta.get("camera")
+    if not isinstance(cam, dict):
+        p.append("'camera' must be an object with fov_y_degrees (and near, far)")
+    else:
+        if "fov_y_degrees" not in cam:
+            p.append("camera.fov_y_degrees is required")
+        for k, v in cam.items():
+            if k not in CAMERA_KEYS:
+                p.append(f"camera.{k} is not a known key ({', '.join(CAMERA_KEYS)})")
+            elif not _number_in(v, *CAMERA_KEYS[k]):
+                p.append(f"camera.{k} must be a number in [{CAMERA_KEYS[k][0]:g}, {CAMERA_KEYS[k][1]:g}]")
+        if _number_in(cam.get("near"), 0, 1e12) and _number_in(cam.get("far"), 0, 1e12) and cam["far"] <= cam["near"]:
+            p.append("camera.far must be greater than camera.near")
+    rd = meta.get("reshade_depth", {})
+    if not isinstance(rd, dict):
+        p.append("'reshade_depth' must be an object")
+    else:
+        for k, v in rd.items():
+            if k not in RESHADE_DEPTH_KEYS:
+                p.append(f"reshade_depth.{k} is not a ReShade depth setting")
+            elif not _number_in(v, *RESHADE_DEPTH_KEYS[k]):
+                lo, hi = RESHADE_DEPTH_KEYS[k]
+                p.append(f"reshade_depth.{k} must be a number in [{lo:g}, {hi:g}]")
+    for key, default in (("colour", "colour.exr"), ("depth", "depth.exr")):
+        sec = meta.get(key)
+        if not isinstance(sec, dict):
+            p.append(f"'{key}' must be an object with 'file'")
+            continue
+        f = sec.get("file", default)
+        if not isinstance(f, str) or not _NAME.match(f) or "/" in f or "\\" in f:
+            p.append(f"{key}.file must be a plain file name inside the capture folder (got {f!r})")
+    enc = meta.get("colour", {}).get("encoding") if isinstance(meta.get("colour"), dict) else None
+    if enc not in COLOUR_ENCODINGS:
+        p.append(f"colour.encoding must be one of {', '.join(COLOUR_ENCODINGS)}")
+    return p
+
+
+def _number_in(v, lo, hi) -> bool:
+    return (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi)
+
+
+def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.ndarray:
+    """Read an EXR whose channels are one of the name lists in `want`, after checking its header."""
+    import OpenEXR
+    import OpenImageIO as oiio
+    if not path.is_file():
+        raise CaptureError(f"{path}: missing")
+    try:
+        header = OpenEXR.File(str(path), header_only=True).header()
+    except Exception as e:  # noqa: BLE001 - the library raises plain RuntimeErrors
+        raise CaptureError(f"{path}: not a readable EXR file ({e})") from None
+    lo, hi = header["dataWindow"]
+    w, h = int(hi[0] - lo[0] + 1), int(hi[1] - lo[1] + 1)
+    if w < 1 or h < 1 or w * h > MAX_PIXELS:
+        raise CaptureError(f"{path}: image size {w}x{h} is out of range")
+    if (w, h) != (width, height):
+        raise CaptureError(f"{path}: image is {w}x{h}, capture.json says {width}x{height}")
+    names = sorted(c.name for c in header["channels"])
+    match = next((cs for cs in want if sorted(cs) == names), None)
+    if match is None:
+        raise CaptureError(f"{path}: channels {', '.join(names)}; expected "
+                           + " or ".join("(" + ", ".join(cs) + ")" for cs in want))
+    inp = oiio.ImageInput.open(str(path))
+    if inp is None:
+        raise CaptureError(f"{path}: cannot open ({oiio.geterror()})")
+    try:
+        spec = inp.spec()
+        order = [list(spec.channelnames).index(c) for c in match]
+        data = inp.read_image(format="float")
+        err = inp.geterror()
+    finally:
+        inp.close()
+    if data is None or err:
+        raise CaptureError(f"{path}: truncated or corrupt pixel data ({err or 'read failed'})")
+    data = np.asarray(data, np.float32).reshape(h, w, -1)[..., order]
+    return data
+
+
+def load_capture(folder: str | Path) -> Capture:
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise CaptureError(f"{folder}: not a capture folder")
+    meta = read_metadata(folder)
+    w, h = meta["width"], meta["height"]
+    colour = _read_exr(folder / meta["colour"].get("file", "colour.exr"),
+                       [["R", "G", "B"], ["R", "G", "B", "A"]], w, h)[..., :3]
+    depth = _read_exr(folder / meta["depth"].get("file", "depth.exr"), [["Z"]], w, h)[..., 0]
+    if not np.isfinite(colour).all():
+        raise CaptureError(f"{folder / meta['colour'].get('file', 'colour.exr')}: holds NaN or infinite values")
+    if not np.isfinite(depth).all():
+        raise CaptureError(f"{folder / meta['depth'].get('file', 'depth.exr')}: holds NaN or infinite values")
+    return Capture(folder.name, folder, w, h, dict(meta["camera"]), dict(meta.get("reshade_depth", {})),
+                   meta["colour"]["encoding"], colour, depth, str(meta.get("description", "")))
+
+
+def find_captures(root: str | Path) -> list[Path]:
+    """Capture folders directly below `root` (those holding a capture.json)."""
+    root = Path(root)
+    return sorted(p for p in root.iterdir() if (p / "capture.json").is_file()) if root.is_dir() else []
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Writing
+
+def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, camera: dict,
+                  reshade_depth: dict, colour_encoding: str = "srgb", description: str = "",
+                  overwrite: bool = False) -> Path:
+    """Write a capture atomically: into a temporary sibling folder, then renamed into place."""
+    import OpenEXR
+    folder = Path(folder)
+    if folder.exists() and not overwrite:
+        raise CaptureError(f"{folder}: already exists (pass overwrite=True to replace it)")
+    colour = np.asarray(colour, np.float32)
+    depth = np.asarray(depth, np.float32)
+    h, w = depth.shape
+    meta = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "width": w, "height": h,
+            "description": description, "camera": camera, "reshade_depth": reshade_depth,
+            "colour": {"file": "colour.exr", "encoding": colour_encoding}, "depth": {"file": "depth.exr"}}
+    problems = _check_metadata(meta)
+    if colour.shape[:2] != (h, w):
+        problems.append(f"colour is {colour.shape[1]}x{colour.shape[0]}, depth is {w}x{h}")
+    if problems:
+        raise CaptureError(f"{folder}: " + "; ".join(problems))
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
+    try:
+        hdr = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+        c16 = colour.astype(np.float16)
+        OpenEXR.File(hdr, {"R": c16[..., 0].copy(), "G": c16[..., 1].copy(), "B": c16[..., 2].copy()}).write(
+            str(tmp / "colour.exr"))
+        OpenEXR.File(hdr, {"Z": depth.copy()}).write(str(tmp / "depth.exr"))
+        (tmp / "capture.json").write_text(json.dumps(meta, indent=2) + "\n")
+        os.chmod(tmp, 0o755)
+        if folder.exists():
+            old = folder.with_name(f".{folder.name}.old")
+            shutil.rmtree(old, ignore_errors=True)
+            os.replace(folder, old)
+            os.replace(tmp, folder)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp, folder)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return folder

@@ -1,0 +1,196 @@
+"""Analytic captures: scenes of planes and spheres ray-cast exactly through pixel centres (as a rasterizer
+samples them), with the hardware depth of every convention a game may use. The tests use them because their
+view depth and normals are known in closed form; `python -m harness.capture.synth DIR` writes the bundled
+demo capture.
+
+Camera: at the origin looking along +z, x right, y up (the effect's view space); pixel (i, j) has screen
+coordinate uv = ((i + 0.5) / W, (j + 0.5) / H) with v down.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import CaptureError
+from .format import write_capture
+
+CONVENTIONS = ("standard", "reversed", "reversed-infinite", "logarithmic", "upside-down")
+
+
+@dataclass
+class Plane:
+    normal: tuple  # unit, pointing towards the camera side
+    offset: float  # points P with dot(normal, P) = offset
+    albedo: tuple = (0.7, 0.7, 0.7)
+
+
+@dataclass
+class Sphere:
+    centre: tuple
+    radius: float
+    albedo: tuple = (0.7, 0.7, 0.7)
+
+
+@dataclass
+class Hit:
+    z: np.ndarray        # (H, W) view z; inf where the ray hits nothing (sky)
+    normal: np.ndarray   # (H, W, 3) unit normal facing the camera; 0 for sky
+    albedo: np.ndarray   # (H, W, 3)
+    position: np.ndarray  # (H, W, 3)
+
+
+def rays(width: int, height: int, fov_y_degrees: float) -> np.ndarray:
+    """Ray directions with z = 1 through every pixel centre, so that ray parameter t is view z."""
+    ty = math.tan(math.radians(fov_y_degrees) / 2)
+    tx = ty * width / height
+    u = (np.arange(width) + 0.5) / width
+    v = (np.arange(height) + 0.5) / height
+    x = (u * 2 - 1) * tx
+    y = (1 - v * 2) * ty
+    d = np.empty((height, width, 3))
+    d[..., 0] = x[None, :]
+    d[..., 1] = y[:, None]
+    d[..., 2] = 1.0
+    return d
+
+
+def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit:
+    d = rays(width, height, fov_y_degrees)
+    best = np.full((height, width), np.inf)
+    normal = np.zeros((height, width, 3))
+    albedo = np.zeros((height, width, 3))
+    for obj in objects:
+        if isinstance(obj, Plane):
+            n = np.asarray(obj.normal, float)
+            denom = d @ n
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = np.where(np.abs(denom) > 1e-12, obj.offset / denom, np.inf)
+            t = np.where(t > 0, t, np.inf)
+            nrm = np.broadcast_to(n, d.shape)
+        else:
+            c = np.asarray(obj.centre, float)
+            b = d @ c
+            a = np.einsum("hwk,hwk->hw", d, d)
+            disc = b * b - a * (c @ c - obj.radius ** 2)
+            with np.errstate(invalid="ignore"):
+                t = np.where(disc >= 0, (b - np.sqrt(np.maximum(disc, 0))) / a, np.inf)
+            t = np.where(t > 0, t, np.inf)
+            p = d * t[..., None]
+            with np.errstate(invalid="ignore"):
+                nrm = (p - c) / obj.radius
+        closer = t < best
+        best = np.where(closer, t, best)
+        normal = np.where(closer[..., None], nrm, normal)
+        albedo = np.where(closer[..., None], np.asarray(obj.albedo, float), albedo)
+    # Normals face the camera (a plane seen from behind flips).
+    pos = d * np.where(np.isfinite(best), best, 0)[..., None]
+    flip = np.einsum("hwk,hwk->hw", normal, pos) > 0
+    normal = np.where(flip[..., None], -normal, normal)
+    return Hit(best, normal, albedo, pos)
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Depth conventions
+
+def encode_depth(z: np.ndarray, near: float, far: float, convention: str) -> tuple[np.ndarray, dict]:
+    """Hardware depth (float32) of view z under `convention`, and the ReShade settings that decode it.
+    Standard: f/(f-n)(1-n/z); reversed: 1 - standard; reversed infinite: n/z; logarithmic: ReShade's
+    curve, raw = ln(1 + 0.01 d) / ln(1.01) applied to standard depth d; upside down: standard, rows flipped."""
+    if convention not in CONVENTIONS:
+        raise CaptureError(f"unknown depth convention {convention!r} ({', '.join(CONVENTIONS)})")
+    z = np.asarray(z, float)
+    sky = ~np.isfinite(z)
+    zz = np.where(sky, far, np.maximum(z, near))
+    standard = np.where(sky, 1.0, far / (far - near) * (1.0 - near / zz))
+    settings = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": 0, "RESHADE_DEPTH_INPUT_IS_REVERSED": 0,
+                "RESHADE_DEPTH_INPUT_IS_LOGARITHMIC": 0, "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": far / near}
+    if convention == "standard":
+        raw = standard
+    elif convention == "reversed":
+        raw = np.where(sky, 0.0, near * (far - zz) / (zz * (far - near)))
+        settings["RESHADE_DEPTH_INPUT_IS_REVERSED"] = 1
+    elif convention == "reversed-infinite":
+        # No far plane: ReShade's linearisation then needs a large F; z/(n F) is its relative error.
+        raw = np.where(sky, 0.0, near / zz)
+        settings["RESHADE_DEPTH_INPUT_IS_REVERSED"] = 1
+        settings["RESHADE_DEPTH_LINEARIZATION_FAR_PLANE"] = 1e7
+    elif convention == "logarithmic":
+        raw = np.log1p(0.01 * standard) / math.log(1.01)
+        settings["RESHADE_DEPTH_INPUT_IS_LOGARITHMIC"] = 1
+    else:
+        raw = standard[::-1].copy()
+        settings["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"] = 1
+    return raw.astype(np.float32), settings
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Scenes
+
+def _unit(v):
+    v = np.asarray(v, float)
+    return tuple(v / np.linalg.norm(v))
+
+
+SCENES = {
+    # A wall facing the camera 5 units away.
+    "plane-facing": lambda: [Plane((0, 0, -1), -5.0)],
+    # A floor-like plane tilted 40 degrees from facing the camera, passing through (0, 0, 6).
+    "plane-tilted": lambda: [Plane(n := _unit((0, math.sin(math.radians(40)), -math.cos(math.radians(40)))),
+                                   float(np.dot(n, (0, 0, 6))))],
+    # A sphere in front of a wall.
+    "sphere": lambda: [Sphere((0.3, -0.2, 4.0), 1.2, (0.8, 0.3, 0.2)), Plane((0, 0, -1), -8.0)],
+    # The inside corner of a box: floor, left wall and back wall.
+    "box-corner": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.0, (0.8, 0.2, 0.2)),
+                           Plane((0, 0, -1), -7.0, (0.7, 0.7, 0.7))],
+    # The demo room: a box corner with a sphere and a thin pole; the open top shows sky.
+    "demo-room": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.5, (0.8, 0.2, 0.2)),
+                          Plane((0, 0, -1), -8.0, (0.7, 0.7, 0.65)),
+                          Sphere((0.6, -0.6, 4.5), 0.9, (0.2, 0.4, 0.8)),
+                          Sphere((-1.2, 0.9, 6.0), 0.35, (0.9, 0.8, 0.3))],
+}
+
+
+def shade(hit: Hit, light_dir=(-0.4, 0.8, -0.45), ambient=(0.18, 0.2, 0.24), sun=(1.0, 0.95, 0.85),
+          sky=(0.45, 0.6, 0.85)) -> np.ndarray:
+    """A game-like colour: albedo * (sun * N.L + uniform ambient), sky colour where nothing is hit, then
+    encoded to sRGB as an SDR back buffer holds it. No shadows: this is for looking at, not for reference."""
+    l_dir = np.asarray(_unit(light_dir))
+    ndl = np.clip(np.einsum("hwk,k->hw", hit.normal, l_dir), 0, None)
+    lin = hit.albedo * (np.asarray(sun) * ndl[..., None] + np.asarray(ambient))
+    lin = np.where(np.isfinite(hit.z)[..., None], lin, np.asarray(sky))
+    lin = np.clip(lin, 0, 1)
+    return np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055).astype(np.float32)
+
+
+def make(scene: str, width: int, height: int, fov_y_degrees: float = 60.0, convention: str = "standard",
+         near: float = 0.1, far: float = 100.0):
+    """(colour, raw depth, camera, reshade_depth, hit) for a named scene."""
+    if scene not in SCENES:
+        raise CaptureError(f"unknown scene {scene!r} ({', '.join(SCENES)})")
+    hit = raycast(SCENES[scene](), width, height, fov_y_degrees)
+    raw, settings = encode_depth(hit.z, near, far, convention)
+    camera = {"fov_y_degrees": fov_y_degrees, "near": near, "far": far}
+    return shade(hit), raw, camera, settings, hit
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description="Write an analytic capture.")
+    ap.add_argument("out", help="capture folder to write")
+    ap.add_argument("--scene", default="demo-room", choices=sorted(SCENES))
+    ap.add_argument("--size", default="320x180")
+    ap.add_argument("--fov", type=float, default=60.0)
+    ap.add_argument("--convention", default="reversed", choices=CONVENTIONS)
+    ap.add_argument("--overwrite", action="store_true")
+    a = ap.parse_args(argv)
+    w, h = (int(x) for x in a.size.lower().split("x"))
+    colour, raw, camera, settings, _ = make(a.scene, w, h, a.fov, a.convention)
+    write_capture(a.out, colour, raw, camera, settings, "srgb",
+                  f"analytic scene '{a.scene}', {a.convention} depth (harness.capture.synth)", a.overwrite)
+    print(f"wrote {a.out}")
+
+
+if __name__ == "__main__":
+    main()

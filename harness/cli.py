@@ -1,0 +1,116 @@
+"""`ssilvb`: argument parsing and exit codes only; the work is in the harness API."""
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+from .errors import HarnessError
+
+EXIT_ERROR = 2
+
+
+def _pairs(items: list[str], flag: str) -> dict[str, str]:
+    out = {}
+    for item in items or []:
+        name, eq, value = item.partition("=")
+        if not name:
+            raise HarnessError(f"{flag} {item!r}: expected NAME=VALUE")
+        out[name] = value if eq else "1"
+    return out
+
+
+def cmd_run(a) -> int:
+    from .capture import find_captures, load_capture
+    from .run import REPO, run_effect, write_outputs
+    folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
+    if not folders:
+        raise HarnessError("no captures given and none found under captures/")
+    defines, values = _pairs(a.define, "-D"), _pairs(a.set, "--set")
+    for i, folder in enumerate(folders, 1):
+        cap = load_capture(folder)
+        res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
+                         validation=a.validation)
+        out = Path(a.out) / cap.name
+        write_outputs(res, out, a.effect)
+        passes = "  ".join(f"{k} {v:.2f}" for k, v in res.pass_ms.items())
+        over = sum(res.harness_ms.get(k, 0) for k in ("setup", "upload", "readback"))
+        print(f"[{i}/{len(folders)}] {cap.name} {cap.width}x{cap.height} on {res.device['name']}: "
+              f"GPU ms (median of {len(res.timings)}) {passes}  total {sum(res.pass_ms.values()):.2f}; "
+              f"harness setup+upload+readback {over:.0f} ms, compile {res.harness_ms['compile']:.0f} ms -> {out}")
+        for m in res.validation:
+            print(f"  validation: {m}", file=sys.stderr)
+    return 0
+
+
+def cmd_compile(a) -> int:
+    from .preset import read_preset
+    from .run import collect_definitions, compile_effect
+    w, h = (int(x) for x in a.size.lower().split("x"))
+    p = read_preset(a.preset) if a.preset else None
+    defs = collect_definitions(w, h, None, p.definitions(Path(a.effect).name) if p else {},
+                               _pairs(a.define, "-D"))
+    c = compile_effect(a.effect, w, h, defs, a.technique)
+    tech = c.effect.technique(a.technique)
+    print(f"{a.effect}: technique {tech.name}, {len(tech.passes)} passes "
+          f"({'from cache' if c.cached else 'compiled'} in {c.compile_ms:.0f} ms)")
+    for (stage, entry), m in c.modules.items():
+        print(f"  {stage:4} {entry:24} {len(m.spirv):7d} bytes")
+    return 0
+
+
+def cmd_info(a) -> int:
+    from .fx.preprocess import glslang_path
+    from .gpu import list_devices, validation_available
+    for d in list_devices():
+        print(f"device: {d['name']} ({d['type']}), Vulkan {d['api_version']}, driver {d['driver_version']}")
+    v = subprocess.run([glslang_path(), "--version"], capture_output=True, text=True).stdout.splitlines()
+    print(f"glslang: {v[0].split(':', 1)[-1].strip() if v else 'unknown'}")
+    print(f"validation layer: {'available' if validation_available() else 'not installed'}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .run import DEFAULT_EFFECT
+    ap = argparse.ArgumentParser(prog="ssilvb", description="Run the SSILVB ReShade effect offline on Vulkan.")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+
+    r = sub.add_parser("run", help="run the effect over captures and write its outputs")
+    r.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/)")
+    r.add_argument("--effect", default=str(DEFAULT_EFFECT))
+    r.add_argument("--preset", help="ReShadePreset.ini to apply")
+    r.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE", help="preprocessor definition")
+    r.add_argument("--set", action="append", metavar="UNIFORM=VALUE", help="uniform value")
+    r.add_argument("--out", default="out", help="output folder (one subfolder per capture)")
+    r.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    r.add_argument("--repeat", type=int, default=3, help="timed runs after one warm-up (default 3)")
+    r.add_argument("--validation", action="store_true", help="enable the Khronos validation layer")
+    r.set_defaults(func=cmd_run)
+
+    c = sub.add_parser("compile", help="compile every pass and print its modules")
+    c.add_argument("--effect", default=str(DEFAULT_EFFECT))
+    c.add_argument("--preset")
+    c.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE")
+    c.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
+    c.add_argument("--technique")
+    c.set_defaults(func=cmd_compile)
+
+    i = sub.add_parser("info", help="Vulkan devices, driver and API versions, glslang version")
+    i.set_defaults(func=cmd_info)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except HarnessError as e:
+        print(f"ssilvb: error: {e}", file=sys.stderr)
+        return EXIT_ERROR
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

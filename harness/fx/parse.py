@@ -1,0 +1,660 @@
+"""Parses the declarations of a preprocessed ReShade FX effect.
+
+The FX language is HLSL plus five kinds of top-level declaration that no HLSL compiler accepts: `texture`,
+`sampler`, annotated `uniform`s with defaults, `technique` and `pass`. This module finds them, records them as
+an `Effect` (the harness's only description of the pipeline, read from the .fx every time), and hands the rest
+of the text, with those declarations removed, to `hlsl.py`. The supported subset is documented in
+harness/fx/README.md; anything outside it is an `FxError` naming the construct and its file and line.
+Nothing here evaluates code: values are parsed by a small arithmetic evaluator over literal tokens.
+"""
+from __future__ import annotations
+
+import bisect
+import re
+from dataclasses import dataclass, field
+
+from ..errors import FxError
+from .preprocess import BACKSLASH_MARK, Preprocessed
+
+# --------------------------------------------------------------------------------------------------------------
+# Tokens
+
+_TOKEN = re.compile(r"""
+  (?P<ws>\s+)
+| (?P<comment>//[^\n]*|/\*.*?\*/)
+| (?P<str>"(?:[^"\\\n]|\\.)*")
+| (?P<num>0[xX][0-9a-fA-F]+[uUlL]*|(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?[fFhHuUlL]*)
+| (?P<id>[A-Za-z_][A-Za-z0-9_]*)
+| (?P<op>::|<<=|>>=|<<|>>|<=|>=|==|!=|&&|\|\||\+\+|--|[-+*/%&|^]=|[{}()\[\];,.<>=+\-*/%&|^!~?:\#@])
+| (?P<bad>.)
+""", re.S | re.X)
+
+
+@dataclass
+class Tok:
+    kind: str
+    text: str
+    start: int
+    end: int
+    line: int  # 0-based index into Preprocessed.lines
+
+
+def tokenize(pre: Preprocessed) -> list[Tok]:
+    text = pre.text
+    newlines = [i for i, c in enumerate(text) if c == "\n"]
+    toks: list[Tok] = []
+    for m in _TOKEN.finditer(text):
+        kind = m.lastgroup
+        if kind in ("ws", "comment"):
+            continue
+        line = bisect.bisect_right(newlines, m.start() - 1) if newlines else 0
+        if kind == "bad":
+            raise FxError(f"unexpected character {m.group(0)!r}", pre.where(line))
+        toks.append(Tok(kind, m.group(0), m.start(), m.end(), line))
+    return toks
+
+
+# --------------------------------------------------------------------------------------------------------------
+# The effect model
+
+TEXTURE_FORMATS = ("R8", "R16", "R16F", "R32F", "R32I", "R32U", "RG8", "RG16", "RG16F", "RG32F",
+                   "RGBA8", "RGBA16", "RGBA16F", "RGBA32F", "RGB10A2")
+ADDRESS_MODES = ("CLAMP", "WRAP", "REPEAT", "MIRROR", "BORDER")
+FILTERS = ("POINT", "LINEAR", "ANISOTROPIC")
+BLEND_FACTORS = ("ZERO", "ONE", "SRCCOLOR", "INVSRCCOLOR", "SRCALPHA", "INVSRCALPHA", "DESTALPHA",
+                 "INVDESTALPHA", "DESTCOLOR", "INVDESTCOLOR", "SRC_COLOR", "INV_SRC_COLOR", "SRC_ALPHA",
+                 "INV_SRC_ALPHA", "DEST_ALPHA", "INV_DEST_ALPHA", "DEST_COLOR", "INV_DEST_COLOR")
+BLEND_OPS = ("ADD", "SUBTRACT", "REVSUBTRACT", "REV_SUBTRACT", "MIN", "MAX")
+SCALAR_TYPES = ("bool", "int", "uint", "float")
+
+
+@dataclass
+class Texture:
+    name: str
+    where: str
+    semantic: str | None = None  # "COLOR", "DEPTH" or None (a render target of the effect)
+    width: int = 0
+    height: int = 0
+    format: str = "RGBA8"
+    mip_levels: int = 1
+    annotations: dict = field(default_factory=dict)
+
+
+@dataclass
+class Sampler:
+    name: str
+    where: str
+    texture: str = ""
+    address_u: str = "CLAMP"
+    address_v: str = "CLAMP"
+    address_w: str = "CLAMP"
+    mag_filter: str = "LINEAR"
+    min_filter: str = "LINEAR"
+    mip_filter: str = "LINEAR"
+    srgb: bool = False
+    min_lod: float = 0.0
+    max_lod: float = 1000.0
+    lod_bias: float = 0.0
+    binding: int = 0  # combined image sampler; the separate image used by tex2Dfetch/tex2Dsize is binding + 1
+
+
+@dataclass
+class Uniform:
+    name: str
+    where: str
+    base: str        # bool, int, uint, float
+    rows: int = 1    # vector size (or matrix rows)
+    cols: int = 1    # matrix columns (1 for vectors)
+    annotations: dict = field(default_factory=dict)
+    default: list = field(default_factory=list)  # flattened, len == rows * cols; zeros when not given
+
+    @property
+    def type_name(self) -> str:
+        if self.cols > 1:
+            return f"{self.base}{self.rows}x{self.cols}"
+        return self.base if self.rows == 1 else f"{self.base}{self.rows}"
+
+    @property
+    def size(self) -> int:
+        return self.rows * self.cols
+
+    @property
+    def source(self) -> str | None:
+        """ReShade's runtime-fed uniforms (`source = "framecount"` and so on)."""
+        return self.annotations.get("source")
+
+
+@dataclass
+class Pass:
+    name: str
+    where: str
+    vertex_shader: str = ""
+    pixel_shader: str = ""
+    render_targets: list = field(default_factory=list)  # texture names; empty means the back buffer
+    clear: bool = False
+    blend: bool = False
+    src_blend: str = "ONE"
+    dest_blend: str = "ZERO"
+    blend_op: str = "ADD"
+    src_blend_alpha: str = "ONE"
+    dest_blend_alpha: str = "ZERO"
+    blend_op_alpha: str = "ADD"
+    write_mask: int = 0xF
+    srgb_write: bool = False
+    generate_mips: bool = True
+    vertex_count: int = 3
+
+
+@dataclass
+class Technique:
+    name: str
+    where: str
+    annotations: dict = field(default_factory=dict)
+    passes: list = field(default_factory=list)
+
+
+@dataclass
+class Effect:
+    """Everything the .fx declares, plus its code with the declarations taken out."""
+    path: str
+    pre: Preprocessed
+    code: str                      # HLSL body: same line count as pre.text
+    textures: dict = field(default_factory=dict)
+    samplers: dict = field(default_factory=dict)
+    uniforms: dict = field(default_factory=dict)
+    techniques: list = field(default_factory=list)
+
+    def technique(self, name: str | None = None) -> Technique:
+        if not self.techniques:
+            raise FxError("the effect declares no technique", self.path)
+        if name is None:
+            return self.techniques[0]
+        for t in self.techniques:
+            if t.name == name:
+                return t
+        raise FxError(f"no technique named {name!r} (declared: {', '.join(t.name for t in self.techniques)})",
+                      self.path)
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Parser
+
+_TOP_KEYWORDS = {"texture", "texture1D", "texture2D", "texture3D", "sampler", "sampler1D", "sampler2D",
+                 "sampler3D", "storage", "storage1D", "storage2D", "storage3D", "uniform", "technique",
+                 "namespace"}
+_UNSUPPORTED_INTRINSICS = {
+    "tex2Dgather": "texture gathers", "tex2DgatherR": "texture gathers", "tex2DgatherG": "texture gathers",
+    "tex2DgatherB": "texture gathers", "tex2DgatherA": "texture gathers", "tex2Dstore": "storage writes",
+    "tex2Dlodoffset": "offset fetches", "tex2Doffset": "offset fetches", "atomicAdd": "atomics",
+    "barrier": "compute barriers", "groupshared": "groupshared memory",
+}
+# ReShade intrinsics that need the texture object itself: rewritten to prelude functions on the sampler's
+# separate image (see hlsl.PRELUDE).
+_IMAGE_INTRINSICS = {"tex2Dfetch": "__ssilvb_fetch", "tex2Dsize": "__ssilvb_size"}
+_TYPE = re.compile(r"^(bool|int|uint|float)([1-4])?(?:x([1-4]))?$")
+
+
+class _Parser:
+    def __init__(self, pre: Preprocessed, toks: list[Tok], path: str):
+        self.pre, self.toks, self.path, self.i = pre, toks, path, 0
+
+    # cursor helpers
+    def peek(self, k: int = 0) -> Tok | None:
+        j = self.i + k
+        return self.toks[j] if j < len(self.toks) else None
+
+    def where(self, tok: Tok | None = None) -> str:
+        tok = tok or self.peek() or (self.toks[-1] if self.toks else None)
+        return self.pre.where(tok.line) if tok else self.path
+
+    def next(self, what: str = "a token") -> Tok:
+        t = self.peek()
+        if t is None:
+            raise FxError(f"unexpected end of file, expected {what}", self.where())
+        self.i += 1
+        return t
+
+    def expect(self, text: str) -> Tok:
+        t = self.next(repr(text))
+        if t.text != text:
+            raise FxError(f"expected {text!r}, found {t.text!r}", self.where(t))
+        return t
+
+    def ident(self, what: str) -> Tok:
+        t = self.next(what)
+        if t.kind != "id":
+            raise FxError(f"expected {what}, found {t.text!r}", self.where(t))
+        return t
+
+    def accept(self, text: str) -> bool:
+        t = self.peek()
+        if t is not None and t.text == text:
+            self.i += 1
+            return True
+        return False
+
+    # values -------------------------------------------------------------------------------------------------
+    def value(self, stop: set[str]):
+        """Parse a value up to (not including) a token in `stop`: number, string, bool, identifier (enum),
+        arithmetic on numbers, `floatN(...)` constructors and `{ ... }` lists. Returns a scalar or a list."""
+        v = self._sum(stop)
+        t = self.peek()
+        if t is not None and t.text not in stop:
+            raise FxError(f"unexpected {t.text!r} in value", self.where(t))
+        return v
+
+    def _sum(self, stop):
+        v = self._product(stop)
+        while (t := self.peek()) is not None and t.text in ("+", "-") and t.text not in stop:
+            self.i += 1
+            r = self._product(stop)
+            v = _arith(t.text, v, r, self.where(t))
+        return v
+
+    def _product(self, stop):
+        v = self._unary(stop)
+        while (t := self.peek()) is not None and t.text in ("*", "/", "%") and t.text not in stop:
+            self.i += 1
+            r = self._unary(stop)
+            v = _arith(t.text, v, r, self.where(t))
+        return v
+
+    def _unary(self, stop):
+        t = self.next("a value")
+        if t.text == "-":
+            return _arith("*", -1, self._unary(stop), self.where(t))
+        if t.text == "+":
+            return self._unary(stop)
+        if t.text == "(":
+            v = self._sum({")"})
+            self.expect(")")
+            return v
+        if t.text == "{":
+            return self._list("}")
+        if t.kind == "num":
+            return _number(t.text, self.where(t))
+        if t.kind == "str":
+            s = _unescape(t.text[1:-1])
+            while (n := self.peek()) is not None and n.kind == "str":  # adjacent literals concatenate
+                self.i += 1
+                s += _unescape(n.text[1:-1])
+            return s
+        if t.kind == "id":
+            if t.text in ("true", "false"):
+                return t.text == "true"
+            if _TYPE.match(t.text) and self.peek() is not None and self.peek().text == "(":
+                self.i += 1
+                return self._list(")")
+            return _Enum(t.text)
+        raise FxError(f"unexpected {t.text!r} in value", self.where(t))
+
+    def _list(self, close: str) -> list:
+        items: list = []
+        while not self.accept(close):
+            v = self._sum({",", close})
+            items.extend(v if isinstance(v, list) else [v])
+            if not self.accept(","):
+                self.expect(close)
+                break
+        return items
+
+    def annotations(self) -> dict:
+        ann: dict = {}
+        if not self.accept("<"):
+            return ann
+        while not self.accept(">"):
+            if self.peek() is not None and self.peek(1) is not None and self.peek(1).kind == "id":
+                self.i += 1  # old form: `string ui_type = "..."`; the type word carries nothing
+            key = self.ident("an annotation name")
+            self.expect("=")
+            ann[key.text] = _plain(self.value({";"}))
+            self.expect(";")
+        return ann
+
+    def states(self, what: str) -> list[tuple[Tok, object]]:
+        """`{ Key = value; ... }` as a list of (key token, value)."""
+        self.expect("{")
+        out = []
+        while not self.accept("}"):
+            key = self.ident(f"a {what} property")
+            self.expect("=")
+            out.append((key, self.value({";"})))
+            self.expect(";")
+        return out
+
+    # declarations -------------------------------------------------------------------------------------------
+    def texture(self, kw: Tok) -> Texture:
+        if kw.text in ("texture1D", "texture3D"):
+            raise FxError(f"'{kw.text}' is outside the supported subset (2D textures only)", self.where(kw))
+        name = self.ident("a texture name")
+        tex = Texture(name.text, self.where(name))
+        if self.accept(":"):
+            sem = self.ident("a semantic").text.upper()
+            if sem not in ("COLOR", "DEPTH"):
+                raise FxError(f"texture semantic {sem!r} is outside the supported subset (COLOR, DEPTH)",
+                              self.where(name))
+            tex.semantic = sem
+        tex.annotations = self.annotations()
+        props = self.states("texture") if self.peek() is not None and self.peek().text == "{" else []
+        self.expect(";")
+        for key, v in props:
+            k = key.text
+            if k in ("Width", "Height", "MipLevels"):
+                if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+                    raise FxError(f"texture {k} must be a positive integer, got {v!r}", self.where(key))
+                setattr(tex, {"Width": "width", "Height": "height", "MipLevels": "mip_levels"}[k], v)
+            elif k == "Format":
+                f = str(v)
+                if f not in TEXTURE_FORMATS:
+                    raise FxError(f"texture format {f!r} is not one of {', '.join(TEXTURE_FORMATS)}",
+                                  self.where(key))
+                tex.format = f
+            else:
+                raise FxError(f"texture property {k!r} is outside the supported subset", self.where(key))
+        if tex.semantic is None and (tex.width == 0 or tex.height == 0):
+            raise FxError(f"texture {tex.name} needs Width and Height", tex.where)
+        return tex
+
+    def sampler(self, kw: Tok) -> Sampler:
+        if kw.text in ("sampler1D", "sampler3D"):
+            raise FxError(f"'{kw.text}' is outside the supported subset (2D samplers only)", self.where(kw))
+        if self.peek() is not None and self.peek().text == "<":
+            raise FxError("typed samplers (sampler2D<T>) are outside the supported subset", self.where(kw))
+        name = self.ident("a sampler name")
+        s = Sampler(name.text, self.where(name))
+        self.annotations()
+        for key, v in self.states("sampler"):
+            k = key.text
+            if k == "Texture":
+                s.texture = str(v)
+            elif k in ("AddressU", "AddressV", "AddressW"):
+                mode = str(v).upper()
+                if mode not in ADDRESS_MODES:
+                    raise FxError(f"{k} must be one of {', '.join(ADDRESS_MODES)}, got {v!r}", self.where(key))
+                setattr(s, "address_" + k[-1].lower(), "WRAP" if mode == "REPEAT" else mode)
+            elif k in ("MagFilter", "MinFilter", "MipFilter"):
+                f = str(v).upper()
+                if f not in FILTERS:
+                    raise FxError(f"{k} must be one of {', '.join(FILTERS)}, got {v!r}", self.where(key))
+                setattr(s, {"MagFilter": "mag_filter", "MinFilter": "min_filter", "MipFilter": "mip_filter"}[k],
+                        "LINEAR" if f == "ANISOTROPIC" else f)
+            elif k == "SRGBTexture":
+                s.srgb = bool(v)
+            elif k in ("MinLOD", "MaxLOD", "MipLODBias"):
+                setattr(s, {"MinLOD": "min_lod", "MaxLOD": "max_lod", "MipLODBias": "lod_bias"}[k],
+                        float(_num_or_fail(v, k, self.where(key))))
+            else:
+                raise FxError(f"sampler property {k!r} is outside the supported subset", self.where(key))
+        self.expect(";")
+        if not s.texture:
+            raise FxError(f"sampler {s.name} names no Texture", s.where)
+        return s
+
+    def uniform(self, kw: Tok) -> tuple[Uniform, str]:
+        t = self.ident("a uniform type")
+        m = _TYPE.match(t.text)
+        if not m:
+            raise FxError(f"uniform type {t.text!r} is outside the supported subset "
+                          "(bool, int, uint, float and their vectors and matrices)", self.where(t))
+        name = self.ident("a uniform name")
+        if self.peek() is not None and self.peek().text == "[":
+            raise FxError("uniform arrays are outside the supported subset", self.where(name))
+        if self.accept(":"):
+            self.ident("a semantic")
+        u = Uniform(name.text, self.where(name), m.group(1), int(m.group(2) or 1), int(m.group(3) or 1))
+        u.annotations = self.annotations()
+        default: list = []
+        if self.accept("="):
+            v = self.value({";"})
+            default = v if isinstance(v, list) else [v]
+            if len(default) == 1 and u.size > 1:
+                default = default * u.size
+            if len(default) != u.size:
+                raise FxError(f"uniform {u.name} ({u.type_name}) has a default of {len(default)} values",
+                              u.where)
+            for d in default:
+                if isinstance(d, (_Enum, str)):
+                    raise FxError(f"uniform {u.name} default is not a number: {d}", u.where)
+        self.expect(";")
+        u.default = [_coerce(u.base, d) for d in default] if default else [_coerce(u.base, 0)] * u.size
+        return u, f"uniform {u.type_name} {u.name};"
+
+    def technique(self, kw: Tok) -> Technique:
+        name = self.ident("a technique name")
+        tech = Technique(name.text, self.where(name))
+        tech.annotations = self.annotations()
+        self.expect("{")
+        while not self.accept("}"):
+            p = self.ident("'pass'")
+            if p.text != "pass":
+                raise FxError(f"expected 'pass', found {p.text!r}", self.where(p))
+            pname = f"pass{len(tech.passes)}"
+            if self.peek() is not None and self.peek().kind == "id":
+                pname = self.next().text
+            ps = Pass(pname, self.where(p))
+            self.annotations()
+            for key, v in self.states("pass"):
+                self._pass_state(ps, key, v)
+            if not ps.vertex_shader or not ps.pixel_shader:
+                raise FxError(f"pass {pname} needs VertexShader and PixelShader", ps.where)
+            tech.passes.append(ps)
+        return tech
+
+    def _pass_state(self, ps: Pass, key: Tok, v) -> None:
+        k, where = key.text, self.where(key)
+        if k == "VertexShader":
+            ps.vertex_shader = str(v)
+        elif k == "PixelShader":
+            ps.pixel_shader = str(v)
+        elif re.fullmatch(r"RenderTarget[0-7]?", k):
+            idx = int(k[-1]) if k[-1].isdigit() else 0
+            while len(ps.render_targets) <= idx:
+                ps.render_targets.append(None)
+            ps.render_targets[idx] = str(v)
+        elif k == "ClearRenderTargets":
+            ps.clear = bool(v)
+        elif k in ("BlendEnable", "BlendEnable0"):
+            ps.blend = bool(v)
+        elif k in ("SrcBlend", "DestBlend", "SrcBlendAlpha", "DestBlendAlpha", "SrcBlend0", "DestBlend0"):
+            f = str(v).upper()
+            if f not in BLEND_FACTORS:
+                raise FxError(f"{k} must be one of {', '.join(BLEND_FACTORS)}, got {v!r}", where)
+            attr = {"SrcBlend": "src_blend", "DestBlend": "dest_blend", "SrcBlendAlpha": "src_blend_alpha",
+                    "DestBlendAlpha": "dest_blend_alpha"}[k.rstrip("0")]
+            setattr(ps, attr, f.replace("_", ""))
+        elif k in ("BlendOp", "BlendOpAlpha", "BlendOp0"):
+            op = str(v).upper()
+            if op not in BLEND_OPS:
+                raise FxError(f"{k} must be one of {', '.join(BLEND_OPS)}, got {v!r}", where)
+            setattr(ps, "blend_op_alpha" if k == "BlendOpAlpha" else "blend_op", op.replace("_", ""))
+        elif k in ("RenderTargetWriteMask", "ColorWriteMask", "RenderTargetWriteMask0", "ColorWriteMask0"):
+            ps.write_mask = int(_num_or_fail(v, k, where)) & 0xF
+        elif k == "SRGBWriteEnable":
+            ps.srgb_write = bool(v)
+        elif k == "GenerateMipMaps":
+            ps.generate_mips = bool(v)
+        elif k == "VertexCount":
+            ps.vertex_count = int(_num_or_fail(v, k, where))
+        elif k == "PrimitiveTopology":
+            if str(v).upper() != "TRIANGLELIST":
+                raise FxError(f"PrimitiveTopology {v!r} is outside the supported subset (TRIANGLELIST)", where)
+        elif k == "ComputeShader":
+            raise FxError("compute passes are outside the supported subset (pixel shader passes only)", where)
+        else:
+            raise FxError(f"pass state {k!r} is outside the supported subset", where)
+
+
+def parse(pre: Preprocessed, path: str) -> Effect:
+    """Split a preprocessed effect into its declarations and its HLSL code."""
+    toks = tokenize(pre)
+    p = _Parser(pre, toks, path)
+    eff = Effect(path, pre, "")
+    edits: list[tuple[int, int, str]] = []  # (start, end, replacement) over pre.text
+    depth, prev = 0, None
+    while p.peek() is not None:
+        t = p.peek()
+        at_statement = depth == 0 and (prev is None or prev.text in (";", "}"))
+        if at_statement and t.kind == "id" and t.text in _TOP_KEYWORDS:
+            start_tok = t
+            p.i += 1
+            kw = t.text
+            if kw == "namespace":
+                raise FxError("namespaces are outside the supported subset", p.where(t))
+            if kw.startswith("storage"):
+                raise FxError("storage objects are outside the supported subset (no compute)", p.where(t))
+            replacement = ""
+            if kw.startswith("texture"):
+                d = p.texture(t)
+                _unique(eff, d.name, d.where)
+                eff.textures[d.name] = d
+            elif kw.startswith("sampler"):
+                d = p.sampler(t)
+                _unique(eff, d.name, d.where)
+                d.binding = 1 + 2 * len(eff.samplers)
+                eff.samplers[d.name] = d
+                replacement = (f"[[vk::binding({d.binding}, 0)]] sampler2D {d.name}; "
+                               f"[[vk::binding({d.binding + 1}, 0)]] Texture2D<float4> __tex_{d.name};")
+            elif kw == "uniform":
+                d, replacement = p.uniform(t)
+                _unique(eff, d.name, d.where)
+                eff.uniforms[d.name] = d
+            else:
+                eff.techniques.append(p.technique(t))
+            end_tok = p.toks[p.i - 1]
+            edits.append((start_tok.start, end_tok.end, replacement))
+            prev = end_tok if end_tok.text in (";", "}") else Tok("op", ";", 0, 0, 0)
+            continue
+        p.i += 1
+        if t.text in ("{", "("):
+            depth += 1
+        elif t.text in ("}", ")"):
+            depth = max(0, depth - 1)
+        elif t.kind == "id" and t.text in _UNSUPPORTED_INTRINSICS:
+            raise FxError(f"'{t.text}' ({_UNSUPPORTED_INTRINSICS[t.text]}) is outside the supported subset",
+                          p.where(t))
+        elif t.kind == "id" and t.text in _IMAGE_INTRINSICS:
+            _rewrite_image_intrinsic(p, t, eff, edits)
+        prev = t
+    _check_references(eff)
+    eff.code = _apply(pre.text, edits)
+    return eff
+
+
+def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> None:
+    """`tex2Dfetch(s, ...)` -> `__ssilvb_fetch(__tex_s, ...)`: glslang's DX9 samplers carry no image, so the
+    harness binds each sampler's texture a second time as a separate image (see parse.Sampler.binding)."""
+    lp, arg = p.peek(), p.peek(1)
+    if lp is None or lp.text != "(" or arg is None:
+        return
+    if arg.kind != "id" or arg.text not in eff.samplers:
+        raise FxError(f"{t.text} on {arg.text!r}: the harness supports {t.text} only on samplers declared at "
+                      "file scope (not on sampler parameters)", p.where(t))
+    edits.append((t.start, t.end, _IMAGE_INTRINSICS[t.text]))
+    edits.append((arg.start, arg.end, "__tex_" + arg.text))
+
+
+def _check_references(eff: Effect) -> None:
+    for s in eff.samplers.values():
+        if s.texture not in eff.textures:
+            raise FxError(f"sampler {s.name} names undeclared texture {s.texture!r}", s.where)
+    for tech in eff.techniques:
+        for ps in tech.passes:
+            rts = [r for r in ps.render_targets if r is not None]
+            if len(rts) != len(ps.render_targets):
+                raise FxError(f"pass {ps.name} leaves a gap in its render targets", ps.where)
+            for r in rts:
+                tex = eff.textures.get(r)
+                if tex is None:
+                    raise FxError(f"pass {ps.name} renders to undeclared texture {r!r}", ps.where)
+                if tex.semantic is not None:
+                    raise FxError(f"pass {ps.name} renders to {r}, which is the game's {tex.semantic} buffer",
+                                  ps.where)
+            sizes = {(eff.textures[r].width, eff.textures[r].height) for r in rts}
+            if len(sizes) > 1:
+                raise FxError(f"pass {ps.name} renders to targets of different sizes", ps.where)
+
+
+def _unique(eff: Effect, name: str, where: str) -> None:
+    if name in eff.textures or name in eff.samplers or name in eff.uniforms:
+        raise FxError(f"{name!r} is declared twice", where)
+
+
+def _apply(text: str, edits: list[tuple[int, int, str]]) -> str:
+    """Apply replacements, keeping every newline so that line i of the result is line i of the input."""
+    out, pos = [], 0
+    for start, end, rep in sorted(edits):
+        out.append(text[pos:start])
+        out.append(rep + "\n" * text.count("\n", start, end))
+        pos = end
+    out.append(text[pos:])
+    return "".join(out)
+
+
+# --------------------------------------------------------------------------------------------------------------
+# Values
+
+class _Enum(str):
+    """A bare identifier in a state or annotation (POINT, CLAMP, a texture name...)."""
+
+
+def _number(text: str, where: str):
+    t = text.rstrip("fFhHuUlL") if not text.lower().startswith("0x") else text.rstrip("uUlL")
+    try:
+        if t.lower().startswith("0x"):
+            return int(t, 16)
+        if any(c in t for c in ".eE"):
+            return float(t)
+        return int(t)
+    except ValueError:
+        raise FxError(f"bad number {text!r}", where) from None
+
+
+def _arith(op: str, a, b, where: str):
+    if isinstance(a, list) or isinstance(b, list):
+        la = a if isinstance(a, list) else [a] * len(b)
+        lb = b if isinstance(b, list) else [b] * len(a)
+        if len(la) != len(lb):
+            raise FxError("vector sizes differ in arithmetic", where)
+        return [_arith(op, x, y, where) for x, y in zip(la, lb)]
+    for x in (a, b):
+        if isinstance(x, (str, bool)):
+            raise FxError(f"arithmetic on a non-number ({x!r})", where)
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if b == 0:
+        raise FxError("division by zero in a constant", where)
+    if isinstance(a, int) and isinstance(b, int):
+        q = abs(a) // abs(b) * (1 if (a >= 0) == (b >= 0) else -1)  # C truncation
+        return q if op == "/" else a - q * b
+    return a / b if op == "/" else a % b
+
+
+def _unescape(s: str) -> str:
+    s = s.replace(BACKSLASH_MARK, "\\")
+    return re.sub(r"\\(.)", lambda m: {"0": "\0", "n": "\n", "t": "\t"}.get(m.group(1), m.group(1)), s)
+
+
+def _plain(v):
+    if isinstance(v, _Enum):
+        return str(v)
+    if isinstance(v, list):
+        return [_plain(x) for x in v]
+    return v
+
+
+def _num_or_fail(v, key: str, where: str):
+    if isinstance(v, (int, float)):
+        return v
+    raise FxError(f"{key} must be a number, got {v!r}", where)
+
+
+def _coerce(base: str, v):
+    if base == "bool":
+        return bool(v)
+    if base in ("int", "uint"):
+        return int(v)
+    return float(v)

@@ -1,0 +1,579 @@
+"""Runs an effect's technique on a Vulkan device, the way ReShade does.
+
+From the parsed declarations (harness.fx.parse) and the reflected SPIR-V modules it creates the render
+targets with their formats, sizes and mip levels, the samplers with their states, one uniform block per pass
+packed from reflection, and one graphics pipeline per pass drawing a fullscreen triangle. The game's colour
+and depth become the COLOR and DEPTH textures. Passes without a render target write the back buffer; as in
+ReShade, later passes then read the updated back buffer through COLOR. Every pass is timed with Vulkan
+timestamps (mip generation of its targets included). Knows nothing about SSILVB.
+"""
+from __future__ import annotations
+
+import struct
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import vulkan as vk
+
+from ..errors import GpuError
+from .device import Device
+from .formats import FORMATS, Format, decode, encode
+
+BACKBUFFER_FORMAT = "RGBA16F"  # captured frames are float; ReShade's own back buffer is the game's format
+_ALL_GRAPHICS = vk.VK_SHADER_STAGE_VERTEX_BIT | vk.VK_SHADER_STAGE_FRAGMENT_BIT
+_IMAGE_USAGE = (vk.VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | vk.VK_IMAGE_USAGE_SAMPLED_BIT
+                | vk.VK_IMAGE_USAGE_TRANSFER_SRC_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT)
+
+_ADDRESS = {"CLAMP": vk.VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE, "WRAP": vk.VK_SAMPLER_ADDRESS_MODE_REPEAT,
+            "MIRROR": vk.VK_SAMPLER_ADDRESS_MODE_MIRRORED_REPEAT,
+            "BORDER": vk.VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_BORDER}
+_FILTER = {"POINT": vk.VK_FILTER_NEAREST, "LINEAR": vk.VK_FILTER_LINEAR}
+_MIPMODE = {"POINT": vk.VK_SAMPLER_MIPMAP_MODE_NEAREST, "LINEAR": vk.VK_SAMPLER_MIPMAP_MODE_LINEAR}
+_BLEND = {"ZERO": vk.VK_BLEND_FACTOR_ZERO, "ONE": vk.VK_BLEND_FACTOR_ONE,
+          "SRCCOLOR": vk.VK_BLEND_FACTOR_SRC_COLOR, "INVSRCCOLOR": vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_COLOR,
+          "SRCALPHA": vk.VK_BLEND_FACTOR_SRC_ALPHA, "INVSRCALPHA": vk.VK_BLEND_FACTOR_ONE_MINUS_SRC_ALPHA,
+          "DESTALPHA": vk.VK_BLEND_FACTOR_DST_ALPHA, "INVDESTALPHA": vk.VK_BLEND_FACTOR_ONE_MINUS_DST_ALPHA,
+          "DESTCOLOR": vk.VK_BLEND_FACTOR_DST_COLOR, "INVDESTCOLOR": vk.VK_BLEND_FACTOR_ONE_MINUS_DST_COLOR}
+_BLEND_OP = {"ADD": vk.VK_BLEND_OP_ADD, "SUBTRACT": vk.VK_BLEND_OP_SUBTRACT,
+             "REVSUBTRACT": vk.VK_BLEND_OP_REVERSE_SUBTRACT, "MIN": vk.VK_BLEND_OP_MIN, "MAX": vk.VK_BLEND_OP_MAX}
+# spirv-cross reflection type -> (struct code, component count)
+_MEMBER = {"float": ("f", 1), "vec2": ("f", 2), "vec3": ("f", 3), "vec4": ("f", 4),
+           "int": ("i", 1), "ivec2": ("i", 2), "ivec3": ("i", 3), "ivec4": ("i", 4),
+           "uint": ("I", 1), "uvec2": ("I", 2), "uvec3": ("I", 3), "uvec4": ("I", 4),
+           "bool": ("I", 1), "bvec2": ("I", 2), "bvec3": ("I", 3), "bvec4": ("I", 4)}
+
+
+@dataclass
+class _Image:
+    name: str
+    fmt: Format
+    fx_format: str
+    width: int
+    height: int
+    mips: int
+    image: object = None
+    memory: object = None
+    view: object = None         # all mip levels: for sampling
+    target_view: object = None  # mip 0: for rendering
+
+
+@dataclass
+class _Pass:
+    name: str
+    decl: object
+    targets: list                 # _Image list; [backbuffer target] for back buffer passes
+    to_backbuffer: bool
+    render_pass: object = None
+    framebuffer: object = None
+    pipeline: object = None
+    layout: object = None
+    set_layout: object = None
+    pool: object = None
+    descriptor_set: object = None
+    ubo: tuple | None = None      # (buffer, memory, size)
+    members: list = field(default_factory=list)  # (name, offset, type) of the uniform block
+    modules: list = field(default_factory=list)
+
+
+class EffectRunner:
+    """An effect prepared for one frame size on one device. Use as a context manager or call close()."""
+
+    def __init__(self, device: Device, effect, modules: dict, width: int, height: int, technique=None):
+        self.dev, self.effect, self.width, self.height = device, effect, width, height
+        self.tech = effect.technique(technique)
+        self.images: dict[str, _Image] = {}
+        self.samplers: dict[str, object] = {}
+        self.passes: list[_Pass] = []
+        self.uniform_values = {name: list(u.default) for name, u in effect.uniforms.items()}
+        self._staging = None
+        d = device.device
+        try:
+            self._create_images()
+            for name, s in effect.samplers.items():
+                self.samplers[name] = vk.vkCreateSampler(d, vk.VkSamplerCreateInfo(
+                    magFilter=_FILTER[s.mag_filter], minFilter=_FILTER[s.min_filter],
+                    mipmapMode=_MIPMODE[s.mip_filter], addressModeU=_ADDRESS[s.address_u],
+                    addressModeV=_ADDRESS[s.address_v], addressModeW=_ADDRESS[s.address_w],
+                    mipLodBias=s.lod_bias, anisotropyEnable=vk.VK_FALSE, maxAnisotropy=1.0,
+                    compareEnable=vk.VK_FALSE, compareOp=vk.VK_COMPARE_OP_ALWAYS, minLod=s.min_lod,
+                    maxLod=s.max_lod, borderColor=vk.VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK,
+                    unnormalizedCoordinates=vk.VK_FALSE), None)
+                if s.srgb:
+                    raise GpuError(f"{s.where}: SRGBTexture is outside the harness's supported subset")
+            for p in self.tech.passes:
+                self.passes.append(self._create_pass(p, modules))
+            self._create_queries()
+            self._init_layouts()
+        except Exception:
+            self.close()
+            raise
+
+    # ---------------------------------------------------------------------------------------------------------
+    # Resources
+
+    def _new_image(self, name: str, fx_format: str, width: int, height: int, mips: int) -> _Image:
+        fmt = FORMATS[fx_format]
+        mips = max(1, min(mips, int(np.floor(np.log2(max(width, height)))) + 1))
+        img = _Image(name, fmt, fx_format, width, height, mips)
+        d = self.dev.device
+        img.image = vk.vkCreateImage(d, vk.VkImageCreateInfo(
+            imageType=vk.VK_IMAGE_TYPE_2D, format=fmt.vk_format,
+            extent=vk.VkExtent3D(width=width, height=height, depth=1), mipLevels=mips, arrayLayers=1,
+            samples=vk.VK_SAMPLE_COUNT_1_BIT, tiling=vk.VK_IMAGE_TILING_OPTIMAL, usage=_IMAGE_USAGE,
+            sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE, initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED), None)
+        img.memory = self.dev.allocate(vk.vkGetImageMemoryRequirements(d, img.image),
+                                       vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)
+        vk.vkBindImageMemory(d, img.image, img.memory, 0)
+
+        def view(levels):
+            return vk.vkCreateImageView(d, vk.VkImageViewCreateInfo(
+                image=img.image, viewType=vk.VK_IMAGE_VIEW_TYPE_2D, format=fmt.vk_format,
+                components=vk.VkComponentMapping(r=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                 g=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                 b=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                 a=vk.VK_COMPONENT_SWIZZLE_IDENTITY),
+                subresourceRange=_range(0, levels)), None)
+        img.view = view(mips)
+        img.target_view = view(1)
+        return img
+
+    def _create_images(self) -> None:
+        w, h = self.width, self.height
+        for name, t in self.effect.textures.items():
+            if t.semantic == "COLOR":
+                self.images[name] = self._new_image(name, BACKBUFFER_FORMAT, w, h, 1)
+            elif t.semantic == "DEPTH":
+                self.images[name] = self._new_image(name, "R32F", w, h, 1)
+            else:
+                self.images[name] = self._new_image(name, t.format, t.width, t.height, t.mip_levels)
+        # The back buffer passes render here; COLOR is then refreshed from it (a pass may read COLOR).
+        # `source` keeps the uploaded frame, so that every run starts from the game's colour.
+        self.backbuffer = self._new_image("<backbuffer>", BACKBUFFER_FORMAT, w, h, 1)
+        self.source = self._new_image("<source>", BACKBUFFER_FORMAT, w, h, 1)
+        self.color = next((self.images[n] for n, t in self.effect.textures.items() if t.semantic == "COLOR"), None)
+        self.depth = next((self.images[n] for n, t in self.effect.textures.items() if t.semantic == "DEPTH"), None)
+        if self.color is None:  # an effect that never reads COLOR still has a back buffer to show
+            self.color = self._new_image("<color>", BACKBUFFER_FORMAT, w, h, 1)
+
+    def _all_images(self):
+        yield from self.images.values()
+        yield self.backbuffer
+        yield self.source
+        if self.color not in self.images.values():
+            yield self.color
+
+    def _init_layouts(self) -> None:
+        """Every image lives in GENERAL layout: attachments, sampled images and transfers alike."""
+        cmd = self.dev.command_buffer()
+        vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(
+            flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+        barriers = [vk.VkImageMemoryBarrier(
+            srcAccessMask=0, dstAccessMask=vk.VK_ACCESS_MEMORY_READ_BIT | vk.VK_ACCESS_MEMORY_WRITE_BIT,
+            oldLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED, newLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
+            srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED, dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+            image=img.image, subresourceRange=_range(0, img.mips)) for img in self._all_images()]
+        vk.vkCmdPipelineBarrier(cmd, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                                0, 0, None, 0, None, len(barriers), barriers)
+        for img in self._all_images():  # defined contents: ReShade clears its textures on creation
+            vk.vkCmdClearColorImage(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, _clear_value(img.fmt).color, 1,
+                                    [_range(0, img.mips)])
+        _memory_barrier(cmd)
+        vk.vkEndCommandBuffer(cmd)
+        self.dev.submit_and_wait(cmd)
+        vk.vkFreeCommandBuffers(self.dev.device, self.dev.pool, 1, [cmd])
+
+    # ---------------------------------------------------------------------------------------------------------
+    # Passes
+
+    def _create_pass(self, decl, modules: dict) -> _Pass:
+        d = self.dev.device
+        to_bb = not decl.render_targets
+        targets = [self.backbuffer] if to_bb else [self.images[n] for n in decl.render_targets]
+        p = _Pass(decl.name, decl, targets, to_bb)
+        vert, frag = modules[("vert", decl.vertex_shader)], modules[("frag", decl.pixel_shader)]
+        if decl.srgb_write:
+            raise GpuError(f"{decl.where}: SRGBWriteEnable is outside the harness's supported subset")
+
+        # Descriptor bindings from reflection, merged over both stages.
+        bindings: dict[int, tuple[str, str]] = {}
+        for m in (vert, frag):
+            r = m.reflection
+            for t in r.get("textures", []):
+                bindings[t["binding"]] = ("sampler", t["name"])
+            for t in r.get("separate_images", []):
+                bindings[t["binding"]] = ("image", t["name"][len("__tex_"):])
+            for u in r.get("ubos", []):
+                bindings[u["binding"]] = ("ubo", u["name"])
+                members = r["types"][u["type"]]["members"]
+                if p.members and [x["name"] for x in members] != [x[0] for x in p.members]:
+                    raise GpuError(f"pass {decl.name}: vertex and pixel shader disagree on the uniform block")
+                p.members = [(x["name"], x["offset"], x["type"]) for x in members]
+                size = u["block_size"]
+                if p.ubo is None or p.ubo[2] < size:
+                    buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+                    p.ubo = (buf, mem, size)
+        written = {t.name for t in targets}
+        for kind, name in bindings.values():
+            if kind in ("sampler", "image"):
+                tex = self.images[self.effect.samplers[name].texture]
+                if tex.name in written:
+                    raise GpuError(f"{decl.where}: pass {decl.name} samples {tex.name}, which it also renders to")
+        kinds = {"ubo": vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                 "sampler": vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+                 "image": vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE}
+        layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=kinds[k], descriptorCount=1,
+                                                            stageFlags=_ALL_GRAPHICS)
+                           for b, (k, _) in sorted(bindings.items())]
+        p.set_layout = vk.vkCreateDescriptorSetLayout(d, vk.VkDescriptorSetLayoutCreateInfo(
+            bindingCount=len(layout_bindings), pBindings=layout_bindings or None), None)
+        p.layout = vk.vkCreatePipelineLayout(d, vk.VkPipelineLayoutCreateInfo(
+            setLayoutCount=1, pSetLayouts=[p.set_layout]), None)
+        counts: dict[int, int] = {}
+        for k, _ in bindings.values():
+            counts[kinds[k]] = counts.get(kinds[k], 0) + 1
+        sizes = [vk.VkDescriptorPoolSize(type=t, descriptorCount=n) for t, n in counts.items()]
+        p.pool = vk.vkCreateDescriptorPool(d, vk.VkDescriptorPoolCreateInfo(
+            maxSets=1, poolSizeCount=len(sizes),
+            pPoolSizes=sizes or [vk.VkDescriptorPoolSize(type=vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                                         descriptorCount=1)]), None)
+        p.descriptor_set = vk.vkAllocateDescriptorSets(d, vk.VkDescriptorSetAllocateInfo(
+            descriptorPool=p.pool, descriptorSetCount=1, pSetLayouts=[p.set_layout]))[0]
+        writes = []
+        for b, (k, name) in sorted(bindings.items()):
+            if k == "ubo":
+                info = vk.VkDescriptorBufferInfo(buffer=p.ubo[0], offset=0, range=p.ubo[2])
+                writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
+                                                      descriptorType=kinds[k], pBufferInfo=[info]))
+            else:
+                tex = self.images[self.effect.samplers[name].texture]
+                info = vk.VkDescriptorImageInfo(sampler=self.samplers[name] if k == "sampler" else None,
+                                                imageView=tex.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
+                writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
+                                                      descriptorType=kinds[k], pImageInfo=[info]))
+        if writes:
+            vk.vkUpdateDescriptorSets(d, len(writes), writes, 0, None)
+
+        # Render pass and framebuffer.
+        load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if decl.clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
+        attachments = [vk.VkAttachmentDescription(
+            format=t.fmt.vk_format, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=load,
+            storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE, stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+            stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_DONT_CARE, initialLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
+            finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for t in targets]
+        refs = [vk.VkAttachmentReference(attachment=i, layout=vk.VK_IMAGE_LAYOUT_GENERAL)
+                for i in range(len(targets))]
+        subpass = vk.VkSubpassDescription(pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                                          colorAttachmentCount=len(refs), pColorAttachments=refs)
+        p.render_pass = vk.vkCreateRenderPass(d, vk.VkRenderPassCreateInfo(
+            attachmentCount=len(attachments), pAttachments=attachments, subpassCount=1, pSubpasses=[subpass]),
+            None)
+        w, h = targets[0].width, targets[0].height
+        p.framebuffer = vk.vkCreateFramebuffer(d, vk.VkFramebufferCreateInfo(
+            renderPass=p.render_pass, attachmentCount=len(targets), pAttachments=[t.target_view for t in targets],
+            width=w, height=h, layers=1), None)
+
+        # Pipeline.
+        stages = []
+        for m, bit in ((vert, vk.VK_SHADER_STAGE_VERTEX_BIT), (frag, vk.VK_SHADER_STAGE_FRAGMENT_BIT)):
+            sm = vk.vkCreateShaderModule(d, vk.VkShaderModuleCreateInfo(codeSize=len(m.spirv), pCode=m.spirv), None)
+            p.modules.append(sm)
+            stages.append(vk.VkPipelineShaderStageCreateInfo(stage=bit, module=sm, pName=m.entry))
+        blend = vk.VkPipelineColorBlendAttachmentState(
+            blendEnable=vk.VK_TRUE if decl.blend else vk.VK_FALSE,
+            srcColorBlendFactor=_BLEND[decl.src_blend], dstColorBlendFactor=_BLEND[decl.dest_blend],
+            colorBlendOp=_BLEND_OP[decl.blend_op], srcAlphaBlendFactor=_BLEND[decl.src_blend_alpha],
+            dstAlphaBlendFactor=_BLEND[decl.dest_blend_alpha], alphaBlendOp=_BLEND_OP[decl.blend_op_alpha],
+            colorWriteMask=decl.write_mask)
+        info = vk.VkGraphicsPipelineCreateInfo(
+            stageCount=2, pStages=stages,
+            pVertexInputState=vk.VkPipelineVertexInputStateCreateInfo(),
+            pInputAssemblyState=vk.VkPipelineInputAssemblyStateCreateInfo(
+                topology=vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, primitiveRestartEnable=vk.VK_FALSE),
+            pViewportState=vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1),
+            pRasterizationState=vk.VkPipelineRasterizationStateCreateInfo(
+                polygonMode=vk.VK_POLYGON_MODE_FILL, cullMode=vk.VK_CULL_MODE_NONE,
+                frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0),
+            pMultisampleState=vk.VkPipelineMultisampleStateCreateInfo(
+                rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT),
+            pColorBlendState=vk.VkPipelineColorBlendStateCreateInfo(
+                logicOpEnable=vk.VK_FALSE, attachmentCount=len(targets), pAttachments=[blend] * len(targets)),
+            pDynamicState=vk.VkPipelineDynamicStateCreateInfo(
+                dynamicStateCount=2, pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR]),
+            layout=p.layout, renderPass=p.render_pass, subpass=0)
+        p.pipeline = vk.vkCreateGraphicsPipelines(d, None, 1, [info], None)[0]
+        return p
+
+    def _create_queries(self) -> None:
+        self.query_pool = vk.vkCreateQueryPool(self.dev.device, vk.VkQueryPoolCreateInfo(
+            queryType=vk.VK_QUERY_TYPE_TIMESTAMP, queryCount=2 * len(self.passes)), None)
+
+    # ---------------------------------------------------------------------------------------------------------
+    # Inputs
+
+    def set_uniforms(self, values: dict) -> None:
+        """Set uniforms by name (each value a list of the uniform's size)."""
+        for name, v in values.items():
+            if name not in self.uniform_values:
+                raise GpuError(f"the effect has no uniform named {name!r}")
+            self.uniform_values[name] = list(v)
+        for p in self.passes:
+            if p.ubo is None:
+                continue
+            block = bytearray(p.ubo[2])
+            for name, offset, typ in p.members:
+                code, n = _MEMBER.get(typ, (None, 0))
+                if code is None:
+                    raise GpuError(f"uniform {name} has type {typ}, outside the harness's supported subset")
+                vals = self.uniform_values.get(name, [0] * n)
+                conv = [float(x) for x in vals] if code == "f" else [int(x) for x in vals]
+                struct.pack_into(f"<{n}{code}", block, offset, *conv[:n])
+            mem = p.ubo[1]
+            mapped = vk.vkMapMemory(self.dev.device, mem, 0, p.ubo[2], 0)
+            mapped[:] = bytes(block)
+            vk.vkUnmapMemory(self.dev.device, mem)
+
+    def upload(self, color: np.ndarray | None, depth: np.ndarray | None) -> None:
+        """Colour (H, W, 3 or 4) and raw depth (H, W) of the frame, as float32."""
+        jobs = []
+        if color is not None:
+            c = np.asarray(color, np.float32)
+            if c.shape[:2] != (self.height, self.width):
+                raise GpuError(f"colour is {c.shape[1]}x{c.shape[0]}, the effect was prepared for "
+                               f"{self.width}x{self.height}")
+            if c.shape[2] == 3:
+                c = np.concatenate([c, np.ones(c.shape[:2] + (1,), np.float32)], axis=2)
+            jobs.append((self.source, encode(self.source.fmt, c)))
+        if depth is not None and self.depth is not None:
+            z = np.asarray(depth, np.float32).reshape(self.height, self.width, 1)
+            jobs.append((self.depth, encode(self.depth.fmt, z)))
+        for img, data in jobs:
+            self._transfer(img, data, upload=True)
+
+    def _staging_buffer(self, size: int):
+        if self._staging is None or self._staging[2] < size:
+            if self._staging is not None:
+                vk.vkDestroyBuffer(self.dev.device, self._staging[0], None)
+                vk.vkFreeMemory(self.dev.device, self._staging[1], None)
+            buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_TRANSFER_SRC_BIT | vk.VK_BUFFER_USAGE_TRANSFER_DST_BIT)
+            self._staging = (buf, mem, size)
+        return self._staging
+
+    def _transfer(self, img: _Image, data: bytes | None, upload: bool) -> bytes:
+        size = img.width * img.height * img.fmt.texel_bytes
+        buf, mem, cap = self._staging_buffer(size)
+        d = self.dev.device
+        if upload:
+            mapped = vk.vkMapMemory(d, mem, 0, size, 0)
+            mapped[:] = data
+            vk.vkUnmapMemory(d, mem)
+        cmd = self.dev.command_buffer()
+        vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+        region = vk.VkBufferImageCopy(bufferOffset=0, bufferRowLength=0, bufferImageHeight=0,
+                                      imageSubresource=_layers(0), imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                                      imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
+        _memory_barrier(cmd)
+        if upload:
+            vk.vkCmdCopyBufferToImage(cmd, buf, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, 1, [region])
+        else:
+            vk.vkCmdCopyImageToBuffer(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, buf, 1, [region])
+        _memory_barrier(cmd, dst=vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT | vk.VK_PIPELINE_STAGE_HOST_BIT)
+        vk.vkEndCommandBuffer(cmd)
+        self.dev.submit_and_wait(cmd)
+        vk.vkFreeCommandBuffers(d, self.dev.pool, 1, [cmd])
+        if upload:
+            return b""
+        mapped = vk.vkMapMemory(d, mem, 0, size, 0)
+        out = bytes(mapped[:size])
+        vk.vkUnmapMemory(d, mem)
+        return out
+
+    # ---------------------------------------------------------------------------------------------------------
+    # Execution
+
+    def _record(self, cmd) -> None:
+        """One frame from the game's colour: every pass in order, each between two timestamps."""
+        vk.vkCmdResetQueryPool(cmd, self.query_pool, 0, 2 * len(self.passes))
+        _copy(cmd, self.source, self.color)
+        for i, p in enumerate(self.passes):
+            vk.vkCmdWriteTimestamp(cmd, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, self.query_pool, 2 * i)
+            t = p.targets[0]
+            if p.to_backbuffer:
+                _copy(cmd, self.color, self.backbuffer)
+            clear = [_clear_value(x.fmt) for x in p.targets]
+            vk.vkCmdBeginRenderPass(cmd, vk.VkRenderPassBeginInfo(
+                renderPass=p.render_pass, framebuffer=p.framebuffer,
+                renderArea=vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
+                                       extent=vk.VkExtent2D(width=t.width, height=t.height)),
+                clearValueCount=len(clear), pClearValues=clear), vk.VK_SUBPASS_CONTENTS_INLINE)
+            vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, p.pipeline)
+            vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_GRAPHICS, p.layout, 0, 1,
+                                       [p.descriptor_set], 0, None)
+            # Negative viewport height (Vulkan 1.1) gives D3D's convention: NDC y = +1 is the top row, so the
+            # effect's uv (0,0) and SV_Position (0,0) are the top-left corner, as in ReShade.
+            vk.vkCmdSetViewport(cmd, 0, 1, [vk.VkViewport(x=0, y=float(t.height), width=float(t.width),
+                                                         height=-float(t.height), minDepth=0.0, maxDepth=1.0)])
+            vk.vkCmdSetScissor(cmd, 0, 1, [vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
+                                                      extent=vk.VkExtent2D(width=t.width, height=t.height))])
+            vk.vkCmdDraw(cmd, p.decl.vertex_count, 1, 0, 0)
+            vk.vkCmdEndRenderPass(cmd)
+            _memory_barrier(cmd)
+            if p.to_backbuffer:
+                _copy(cmd, self.backbuffer, self.color)
+            elif p.decl.generate_mips:
+                for img in p.targets:
+                    self._generate_mips(cmd, img)
+            _memory_barrier(cmd)
+            vk.vkCmdWriteTimestamp(cmd, vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, self.query_pool, 2 * i + 1)
+
+    def _generate_mips(self, cmd, img: _Image) -> None:
+        w, h = img.width, img.height
+        for level in range(1, img.mips):
+            nw, nh = max(1, w // 2), max(1, h // 2)
+            blit = vk.VkImageBlit(srcSubresource=_layers(level - 1),
+                                  srcOffsets=[vk.VkOffset3D(x=0, y=0, z=0), vk.VkOffset3D(x=w, y=h, z=1)],
+                                  dstSubresource=_layers(level),
+                                  dstOffsets=[vk.VkOffset3D(x=0, y=0, z=0), vk.VkOffset3D(x=nw, y=nh, z=1)])
+            vk.vkCmdBlitImage(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, img.image, vk.VK_IMAGE_LAYOUT_GENERAL,
+                              1, [blit], self._mip_filter(img))
+            _memory_barrier(cmd)
+            w, h = nw, nh
+
+    def _mip_filter(self, img: _Image) -> int:
+        props = vk.vkGetPhysicalDeviceFormatProperties(self.dev.physical, img.fmt.vk_format)
+        linear = props.optimalTilingFeatures & vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
+        return vk.VK_FILTER_LINEAR if linear else vk.VK_FILTER_NEAREST
+
+    def execute(self, repeat: int = 1, warmup: int = 0) -> list[dict[str, float]]:
+        """Run the technique `warmup + repeat` times from the uploaded frame; returns per-pass GPU
+        milliseconds of each timed run."""
+        cmd = self.dev.command_buffer()
+        d = self.dev.device
+        timings = []
+        try:
+            for run in range(warmup + repeat):
+                vk.vkResetCommandBuffer(cmd, 0)
+                vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+                self._record(cmd)
+                vk.vkEndCommandBuffer(cmd)
+                self.dev.submit_and_wait(cmd)
+                if run >= warmup:
+                    n = 2 * len(self.passes)
+                    data = vk.ffi.new("uint64_t[]", n)
+                    vk.vkGetQueryPoolResults(d, self.query_pool, 0, n, n * 8, vk.ffi.cast("void*", data), 8,
+                                             vk.VK_QUERY_RESULT_64_BIT | vk.VK_QUERY_RESULT_WAIT_BIT)
+                    ns = self.dev.timestamp_period_ns
+                    timings.append({p.name: (data[2 * i + 1] - data[2 * i]) * ns / 1e6
+                                    for i, p in enumerate(self.passes)})
+        finally:
+            vk.vkFreeCommandBuffers(d, self.dev.pool, 1, [cmd])
+        return timings
+
+    # ---------------------------------------------------------------------------------------------------------
+    # Outputs
+
+    def read(self, name: str) -> np.ndarray:
+        """Mip 0 of a texture (by its .fx name) as (H, W, C) float32; "<final>" is the presented frame."""
+        img = self.color if name == "<final>" else self.images.get(name)
+        if img is None:
+            raise GpuError(f"the effect has no texture named {name!r}")
+        return decode(img.fmt, self._transfer(img, None, upload=False), img.width, img.height)
+
+    def render_targets(self) -> list[str]:
+        """Textures the technique renders to, in pass order."""
+        out = []
+        for p in self.passes:
+            for t in p.decl.render_targets:
+                if t not in out:
+                    out.append(t)
+        return out
+
+    def close(self) -> None:
+        d = self.dev.device
+        if d is None:
+            return
+        vk.vkDeviceWaitIdle(d)
+        for p in self.passes:
+            for sm in p.modules:
+                vk.vkDestroyShaderModule(d, sm, None)
+            for obj, fn in ((p.pipeline, vk.vkDestroyPipeline), (p.framebuffer, vk.vkDestroyFramebuffer),
+                            (p.render_pass, vk.vkDestroyRenderPass), (p.pool, vk.vkDestroyDescriptorPool),
+                            (p.layout, vk.vkDestroyPipelineLayout),
+                            (p.set_layout, vk.vkDestroyDescriptorSetLayout)):
+                if obj is not None:
+                    fn(d, obj, None)
+            if p.ubo is not None:
+                vk.vkDestroyBuffer(d, p.ubo[0], None)
+                vk.vkFreeMemory(d, p.ubo[1], None)
+        self.passes = []
+        if getattr(self, "query_pool", None) is not None:
+            vk.vkDestroyQueryPool(d, self.query_pool, None)
+            self.query_pool = None
+        for s in self.samplers.values():
+            vk.vkDestroySampler(d, s, None)
+        self.samplers = {}
+        imgs = list(self.images.values())
+        for extra in (getattr(self, "backbuffer", None), getattr(self, "source", None),
+                      getattr(self, "color", None)):
+            if extra is not None and extra not in imgs:
+                imgs.append(extra)
+        for img in imgs:
+            for v in (img.view, img.target_view):
+                if v is not None:
+                    vk.vkDestroyImageView(d, v, None)
+            if img.image is not None:
+                vk.vkDestroyImage(d, img.image, None)
+            if img.memory is not None:
+                vk.vkFreeMemory(d, img.memory, None)
+        self.images = {}
+        if self._staging is not None:
+            vk.vkDestroyBuffer(d, self._staging[0], None)
+            vk.vkFreeMemory(d, self._staging[1], None)
+            self._staging = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+# -------------------------------------------------------------------------------------------------------------
+
+def _range(base: int, count: int):
+    return vk.VkImageSubresourceRange(aspectMask=vk.VK_IMAGE_ASPECT_COLOR_BIT, baseMipLevel=base,
+                                      levelCount=count, baseArrayLayer=0, layerCount=1)
+
+
+def _layers(level: int):
+    return vk.VkImageSubresourceLayers(aspectMask=vk.VK_IMAGE_ASPECT_COLOR_BIT, mipLevel=level,
+                                       baseArrayLayer=0, layerCount=1)
+
+
+def _clear_value(fmt: Format):
+    if fmt.dtype is np.int32:
+        return vk.VkClearValue(color=vk.VkClearColorValue(int32=[0, 0, 0, 0]))
+    if fmt.dtype is np.uint32 and fmt.vk_format == vk.VK_FORMAT_R32_UINT:
+        return vk.VkClearValue(color=vk.VkClearColorValue(uint32=[0, 0, 0, 0]))
+    return vk.VkClearValue(color=vk.VkClearColorValue(float32=[0.0, 0.0, 0.0, 0.0]))
+
+
+def _memory_barrier(cmd, dst=vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT) -> None:
+    """Everything before completes and is visible to everything after (passes are sequential anyway)."""
+    b = vk.VkMemoryBarrier(srcAccessMask=vk.VK_ACCESS_MEMORY_WRITE_BIT,
+                           dstAccessMask=vk.VK_ACCESS_MEMORY_READ_BIT | vk.VK_ACCESS_MEMORY_WRITE_BIT
+                           | (vk.VK_ACCESS_HOST_READ_BIT if dst & vk.VK_PIPELINE_STAGE_HOST_BIT else 0))
+    vk.vkCmdPipelineBarrier(cmd, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, dst, 0, 1, [b], 0, None, 0, None)
+
+
+def _copy(cmd, src: _Image, dst: _Image) -> None:
+    region = vk.VkImageCopy(srcSubresource=_layers(0), srcOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                            dstSubresource=_layers(0), dstOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                            extent=vk.VkExtent3D(width=src.width, height=src.height, depth=1))
+    _memory_barrier(cmd)
+    vk.vkCmdCopyImage(cmd, src.image, vk.VK_IMAGE_LAYOUT_GENERAL, dst.image, vk.VK_IMAGE_LAYOUT_GENERAL, 1, [region])
+    _memory_barrier(cmd)
+
+
+def wall_ms(t0: float) -> float:
+    return (time.perf_counter() - t0) * 1e3

@@ -1,0 +1,264 @@
+"""The harness's Python API: compile an effect, run it over a capture, write what it produced.
+
+    from harness import load_capture, compile_effect, run_effect
+    cap = load_capture("captures/demo-room")
+    result = run_effect(cap, preset="presets/Default.ini", uniforms={"SSILVB_DebugView": "2"})
+    result.outputs["SSILVB_NormalsTex"]   # (H, W, 4) float32
+    result.pass_ms                        # {"ViewDepth": ..., "Normals": ..., "Output": ...} medians
+
+Settings come from, lowest precedence first: the .fx defaults; the preset; the capture's metadata (its
+ReShade depth settings as definitions, its camera for uniforms annotated `capture = "key"`); explicit
+definitions and uniform values.
+"""
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import fx
+from .capture import Capture
+from .errors import HarnessError, PresetError
+from .gpu import Device, EffectRunner
+from .preset import read_preset
+
+REPO = Path(__file__).resolve().parent.parent
+DEFAULT_EFFECT = REPO / "shaders" / "SSILVB.fx"
+
+
+@dataclass
+class Compiled:
+    effect: fx.Effect
+    modules: dict
+    definitions: dict
+    compile_ms: float
+
+    @property
+    def cached(self) -> bool:
+        return all(m.cached for m in self.modules.values())
+
+
+@dataclass
+class RunResult:
+    capture: str
+    device: dict
+    definitions: dict
+    uniforms: dict
+    timings: list                   # per timed run: {pass name: GPU ms}
+    outputs: dict = field(repr=False)  # texture name -> (H, W, C) float32; "final" is the presented frame
+    harness_ms: dict = field(default_factory=dict)  # compile, setup, upload, readback (wall clock)
+    validation: list = field(default_factory=list)
+
+    @property
+    def pass_ms(self) -> dict[str, float]:
+        return {p: statistics.median(t[p] for t in self.timings) for p in self.timings[0]}
+
+    @property
+    def total_ms(self) -> list[float]:
+        return [sum(t.values()) for t in self.timings]
+
+
+def collect_definitions(width: int, height: int, capture: Capture | None, preset_defs: dict,
+                        defines: dict, modern_host: bool = True) -> dict[str, str]:
+    """ReShade's macros < capture depth settings (global, as in ReShade.ini) < preset < explicit -D."""
+    defs = fx.reshade_macros(width, height, 8 if modern_host else None)
+    if capture is not None:
+        defs.update(capture.definitions())
+    defs.update(preset_defs)
+    defs.update({k: str(v) for k, v in defines.items()})
+    return defs
+
+
+def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, height: int = 1080,
+                   definitions: dict | None = None, technique: str | None = None) -> Compiled:
+    """Preprocess, parse and compile every entry point of a technique (SPIR-V cached)."""
+    t0 = time.perf_counter()
+    defs = definitions if definitions is not None else fx.reshade_macros(width, height)
+    effect = fx.load_effect(effect_path, defs)
+    modules = fx.compile_technique(effect, technique)
+    return Compiled(effect, modules, defs, (time.perf_counter() - t0) * 1e3)
+
+
+def parse_uniform_value(u: fx.Uniform, text: str, where: str) -> list:
+    """A preset or --set value for uniform `u`, checked against its type and annotated range."""
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) == 1 and u.size > 1:
+        parts = parts * u.size
+    if len(parts) != u.size:
+        raise PresetError(f"{where}: {u.name} is a {u.type_name}, which takes {u.size} values; got {len(parts)}")
+    out = []
+    for p in parts:
+        try:
+            if u.base == "bool":
+                if p.lower() not in ("0", "1", "true", "false"):
+                    raise ValueError
+                out.append(p.lower() in ("1", "true"))
+            elif u.base in ("int", "uint"):
+                out.append(int(float(p)) if float(p).is_integer() else int("x"))
+            else:
+                v = float(p)
+                if v != v or v in (float("inf"), float("-inf")):
+                    raise ValueError
+                out.append(v)
+        except ValueError:
+            raise PresetError(f"{where}: {u.name} ({u.type_name}) cannot be {text!r}") from None
+    lo, hi = u.annotations.get("ui_min"), u.annotations.get("ui_max")
+    if u.base != "bool" and isinstance(lo, (int, float)) and isinstance(hi, (int, float)):
+        for v in out:
+            if not lo <= v <= hi:
+                raise PresetError(f"{where}: {u.name} = {v:g} is outside its range [{lo:g}, {hi:g}]")
+    if u.annotations.get("ui_type") in ("combo", "radio") and isinstance(u.annotations.get("ui_items"), str):
+        n_items = len([s for s in u.annotations["ui_items"].split("\0") if s])
+        for v in out:
+            if not 0 <= v < n_items:
+                raise PresetError(f"{where}: {u.name} = {v} is not an item index (0 to {n_items - 1})")
+    return out
+
+
+def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: dict,
+                     values: dict) -> dict[str, list]:
+    """Uniform values: .fx defaults < preset < capture metadata (`capture = "key"`) < explicit values."""
+    out = {name: list(u.default) for name, u in effect.uniforms.items()}
+
+    def apply(name, text, where):
+        u = effect.uniforms.get(name)
+        if u is None:
+            raise PresetError(f"{where}: the effect declares no uniform {name!r} "
+                              f"(it has: {', '.join(effect.uniforms)})")
+        if u.source:
+            raise PresetError(f"{where}: {name} is fed by the runtime (source = {u.source!r})")
+        out[name] = parse_uniform_value(u, text, where)
+
+    for name, (text, where) in preset_values.items():
+        apply(name, text, where)
+    if capture is not None:
+        for name, u in effect.uniforms.items():
+            key = u.annotations.get("capture")
+            if isinstance(key, str) and key in capture.camera:
+                out[name] = [capture.camera[key]] * u.size
+    for name, text in values.items():
+        apply(name, text, "--set")
+    return out
+
+
+def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, preset: str | Path | None = None,
+               defines: dict | None = None, uniforms: dict | None = None, device: str | Device = "auto",
+               repeat: int = 3, warmup: int = 1, read: bool = True, validation: bool = False,
+               modern_host: bool = True, technique: str | None = None) -> RunResult:
+    """Run the effect's technique over one capture. `device` is a kind ("auto", "cpu", "gpu") or an open
+    Device (reused across calls: its validation messages accumulate in Device.messages)."""
+    p = read_preset(preset) if preset else None
+    effect_name = Path(effect_path).name
+    defs = collect_definitions(capture.width, capture.height, capture,
+                               p.definitions(effect_name) if p else {}, defines or {}, modern_host)
+    compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique)
+    values = resolve_uniforms(compiled.effect, capture, p.uniforms(effect_name) if p else {}, uniforms or {})
+    own = not isinstance(device, Device)
+    dev = Device(device, validation=validation) if own else device
+    n_messages = len(dev.messages)
+    harness_ms = {"compile": compiled.compile_ms}
+    try:
+        t0 = time.perf_counter()
+        runner = EffectRunner(dev, compiled.effect, compiled.modules, capture.width, capture.height, technique)
+        with runner:
+            runner.set_uniforms(values)
+            harness_ms["setup"] = (time.perf_counter() - t0) * 1e3
+            t0 = time.perf_counter()
+            runner.upload(capture.colour, capture.depth)
+            harness_ms["upload"] = (time.perf_counter() - t0) * 1e3
+            t0 = time.perf_counter()
+            timings = runner.execute(repeat=repeat, warmup=warmup)
+            harness_ms["execute_wall"] = (time.perf_counter() - t0) * 1e3
+            outputs = {}
+            t0 = time.perf_counter()
+            if read:
+                for name in runner.render_targets():
+                    outputs[name] = runner.read(name)
+                outputs["final"] = runner.read("<final>")
+            harness_ms["readback"] = (time.perf_counter() - t0) * 1e3
+        result = RunResult(capture.name, dev.describe(), defs, values, timings, outputs, harness_ms,
+                           list(dev.messages[n_messages:]))
+    finally:
+        if own:
+            dev.close()
+    return result
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Writing results
+
+def _atomic(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(tmp)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_image(path: Path, data: np.ndarray) -> None:
+    """EXR (float, lossless ZIP) or PNG (8-bit, clamped: the values as an SDR display shows them)."""
+    import OpenImageIO as oiio
+    data = np.ascontiguousarray(data, np.float32)
+    if data.ndim == 2:
+        data = data[..., None]
+    if path.suffix == ".png":
+        if data.shape[2] == 2:
+            data = np.concatenate([data, np.zeros_like(data[..., :1])], axis=2)
+        data = np.clip(np.nan_to_num(data[..., :3] if data.shape[2] >= 3 else data), 0, 1)
+        data = np.rint(data * 255).astype(np.uint8)
+        fmt = "uint8"
+    else:
+        fmt = "float"
+
+    def write(tmp):
+        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
+        if fmt == "float":
+            spec.attribute("compression", "zip")
+        out = oiio.ImageOutput.create(tmp)  # by extension: the temporary name keeps it
+        if out is None or not out.open(tmp, spec):
+            raise HarnessError(f"{path}: cannot write ({oiio.geterror()})")
+        ok = out.write_image(data)
+        out.close()
+        if not ok:
+            raise HarnessError(f"{path}: cannot write ({out.geterror()})")
+    _atomic(path, write)
+
+
+def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> list[Path]:
+    """`final.exr`, `final.png`, one EXR per render target (named after the texture), and `run.json`."""
+    folder = Path(folder)
+    written = []
+    for name, data in result.outputs.items():
+        p = folder / f"{name}.exr"
+        write_image(p, data)
+        written.append(p)
+    if "final" in result.outputs:
+        p = folder / "final.png"
+        write_image(p, result.outputs["final"])
+        written.append(p)
+    pass_ms = result.pass_ms
+    totals = result.total_ms
+    info = {
+        "capture": result.capture, "effect": str(effect_path), "device": result.device,
+        "passes": [{"name": k, "gpu_ms_median": v,
+                    "gpu_ms_min": min(t[k] for t in result.timings),
+                    "gpu_ms_max": max(t[k] for t in result.timings)} for k, v in pass_ms.items()],
+        "total_gpu_ms_median": statistics.median(totals), "timed_runs": len(result.timings),
+        "harness_ms": result.harness_ms, "definitions": result.definitions, "uniforms": result.uniforms,
+    }
+    p = folder / "run.json"
+    _atomic(p, lambda tmp: Path(tmp).write_text(json.dumps(info, indent=2) + "\n"))
+    written.append(p)
+    return written

@@ -1,0 +1,38 @@
+// SSILVB/Host.fxh: the only place where hosts differ (ReShade 5/6, GShade, vkBasalt's 2020 FX compiler,
+// and the SSILVB harness, which presents itself as ReShade 6 on Vulkan).
+//
+// Version history
+//   1  first version: host detection, D3D9 refusal, population count shim.
+#ifndef SSILVB_HOST_FXH
+#define SSILVB_HOST_FXH
+#define SSILVB_HOST_VERSION 1
+
+// Direct3D 9 (shader model 3) has no integer operations, and a visibility bitmask is made of them.
+#if defined(__RENDERER__) && (__RENDERER__ < 0xa000)
+  #error "SSILVB needs integer operations: Direct3D 10 or newer, OpenGL or Vulkan. Direct3D 9 is not supported."
+#endif
+
+// ReShade 5+ defines BUFFER_COLOR_BIT_DEPTH; vkBasalt's compiler (a mid-2020 copy of ReShade's) does not,
+// and also lacks countbits/firstbitlow. Define SSILVB_HOST_MODERN=0 to force the shims on a modern host.
+#ifndef SSILVB_HOST_MODERN
+  #if defined(BUFFER_COLOR_BIT_DEPTH)
+    #define SSILVB_HOST_MODERN 1
+  #else
+    #define SSILVB_HOST_MODERN 0
+  #endif
+#endif
+
+// Number of set bits of a 32-bit mask.
+uint SSILVB_CountBits(uint v)
+{
+#if SSILVB_HOST_MODERN
+    return countbits(v);
+#else
+    // Parallel bit count ("Bit Twiddling Hacks", S. E. Anderson, graphics.stanford.edu/~seander/bithacks.html).
+    v = v - ((v >> 1u) & 0x55555555u);
+    v = (v & 0x33333333u) + ((v >> 2u) & 0x33333333u);
+    return (((v + (v >> 4u)) & 0x0F0F0F0Fu) * 0x01010101u) >> 24u;
+#endif
+}
+
+#endif // SSILVB_HOST_FXH
