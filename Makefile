@@ -33,8 +33,12 @@ $(STAMP): pyproject.toml
 
 demo: deps
 	$(VENV)/bin/ssilvb run --out out/demo
-	$(VENV)/bin/ssilvb run --out out/demo-normals --set DebugView=2
-	@echo "demo: open out/demo/*/final.png (the effect) and out/demo-normals/*/final.png (reconstructed normals)"
+	$(VENV)/bin/ssilvb run --out out/demo-depth --set SSILVB_DebugView=1
+	$(VENV)/bin/ssilvb run --out out/demo-normals --set SSILVB_DebugView=2
+	@for d in out/demo/*/; do n=$$(basename $$d); \
+	  $(PY) -m harness.preview out/demo/$$n-sheet.png out/demo/$$n/final.png out/demo-depth/$$n/final.png \
+	    out/demo-normals/$$n/final.png && echo "demo: out/demo/$$n-sheet.png (frame | view depth | normals)"; \
+	done
 
 test: deps
 	$(PY) -m pytest -q

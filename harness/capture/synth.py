@@ -40,6 +40,7 @@ class Hit:
     normal: np.ndarray   # (H, W, 3) unit normal facing the camera; 0 for sky
     albedo: np.ndarray   # (H, W, 3)
     position: np.ndarray  # (H, W, 3)
+    object: np.ndarray    # (H, W) index of the object hit; -1 for sky
 
 
 def rays(width: int, height: int, fov_y_degrees: float) -> np.ndarray:
@@ -62,7 +63,8 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
     best = np.full((height, width), np.inf)
     normal = np.zeros((height, width, 3))
     albedo = np.zeros((height, width, 3))
-    for obj in objects:
+    index = np.full((height, width), -1)
+    for k, obj in enumerate(objects):
         if isinstance(obj, Plane):
             n = np.asarray(obj.normal, float)
             denom = d @ n
@@ -85,11 +87,12 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
         best = np.where(closer, t, best)
         normal = np.where(closer[..., None], nrm, normal)
         albedo = np.where(closer[..., None], np.asarray(obj.albedo, float), albedo)
+        index = np.where(closer, k, index)
     # Normals face the camera (a plane seen from behind flips).
     pos = d * np.where(np.isfinite(best), best, 0)[..., None]
     flip = np.einsum("hwk,hwk->hw", normal, pos) > 0
     normal = np.where(flip[..., None], -normal, normal)
-    return Hit(best, normal, albedo, pos)
+    return Hit(best, normal, albedo, pos, index)
 
 
 # -------------------------------------------------------------------------------------------------------------
@@ -137,9 +140,10 @@ def _unit(v):
 SCENES = {
     # A wall facing the camera 5 units away.
     "plane-facing": lambda: [Plane((0, 0, -1), -5.0)],
-    # A floor-like plane tilted 40 degrees from facing the camera, passing through (0, 0, 6).
+    # A floor-like plane tilted 40 degrees from facing the camera, passing through (0, 0, 6), closed by a
+    # wall at z = 30 (beyond that, a float32 standard depth buffer itself holds z only to ~1e-4).
     "plane-tilted": lambda: [Plane(n := _unit((0, math.sin(math.radians(40)), -math.cos(math.radians(40)))),
-                                   float(np.dot(n, (0, 0, 6))))],
+                                   float(np.dot(n, (0, 0, 6)))), Plane((0, 0, -1), -30.0)],
     # A sphere in front of a wall.
     "sphere": lambda: [Sphere((0.3, -0.2, 4.0), 1.2, (0.8, 0.3, 0.2)), Plane((0, 0, -1), -8.0)],
     # The inside corner of a box: floor, left wall and back wall.

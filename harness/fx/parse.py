@@ -317,6 +317,9 @@ class _Parser:
         out = []
         while not self.accept("}"):
             key = self.ident(f"a {what} property")
+            if key.text in ("ComputeShader", "DispatchSizeX", "DispatchSizeY", "DispatchSizeZ"):
+                raise FxError("compute passes are outside the supported subset (pixel shader passes only)",
+                              self.where(key))
             self.expect("=")
             out.append((key, self.value({";"})))
             self.expect(";")

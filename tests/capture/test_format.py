@@ -1,0 +1,113 @@
+"""The capture format: round trip, the bundled captures, and a clear message for each kind of bad capture."""
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.capture import find_captures, load_capture, synth, write_capture
+from harness.errors import CaptureError
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def make(tmp_path: Path, name="cap") -> Path:
+    colour, raw, camera, settings, _ = synth.make("sphere", 24, 16, 60.0, "reversed")
+    return write_capture(tmp_path / name, colour, raw, camera, settings, "srgb", "test")
+
+
+def test_round_trip(tmp_path):
+    colour, raw, camera, settings, _ = synth.make("box-corner", 24, 16, 70.0, "logarithmic")
+    write_capture(tmp_path / "c", colour, raw, camera, settings, "srgb")
+    cap = load_capture(tmp_path / "c")
+    assert (cap.width, cap.height) == (24, 16)
+    assert np.array_equal(cap.depth, raw)  # depth is stored as 32-bit float: exact
+    assert np.allclose(cap.colour, colour, atol=1e-3)  # colour as half
+    assert cap.camera["fov_y_degrees"] == 70.0
+    assert cap.definitions()["RESHADE_DEPTH_INPUT_IS_LOGARITHMIC"] == "1"
+
+
+def test_bundled_captures_load():
+    caps = find_captures(REPO / "captures")
+    assert caps, "no capture under captures/"
+    for folder in caps:
+        cap = load_capture(folder)
+        assert cap.colour.shape == (cap.height, cap.width, 3)
+
+
+def test_no_overwrite_unless_asked(tmp_path):
+    make(tmp_path)
+    colour, raw, camera, settings, _ = synth.make("sphere", 24, 16)
+    with pytest.raises(CaptureError, match="already exists"):
+        write_capture(tmp_path / "cap", colour, raw, camera, settings)
+    write_capture(tmp_path / "cap", colour, raw, camera, settings, overwrite=True)
+    assert load_capture(tmp_path / "cap").reshade_depth["RESHADE_DEPTH_INPUT_IS_REVERSED"] == 0
+
+
+def edit_meta(folder: Path, change):
+    meta = json.loads((folder / "capture.json").read_text())
+    change(meta)
+    (folder / "capture.json").write_text(json.dumps(meta))
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda m: m.pop("camera"), "'camera' must be an object"),
+    (lambda m: m["camera"].pop("fov_y_degrees"), "camera.fov_y_degrees is required"),
+    (lambda m: m["camera"].update(fov_y_degrees=500), "camera.fov_y_degrees must be a number in"),
+    (lambda m: m.update(width=10**6, height=10**6), "exceeds the limit"),
+    (lambda m: m.update(width=25), "image is 24x16, capture.json says 25x16"),
+    (lambda m: m["depth"].update(file="../../etc/passwd"), "plain file name inside the capture folder"),
+    (lambda m: m["colour"].update(encoding="rec2020"), "colour.encoding must be one of"),
+    (lambda m: m["reshade_depth"].update(RESHADE_DEPTH_INPUT_IS_REVERSED=7), "must be a number in [0, 1]"),
+    (lambda m: m["reshade_depth"].update(EVIL="__import__('os')"), "not a ReShade depth setting"),
+    (lambda m: m.update(version=99), "'version' must be 1"),
+])
+def test_bad_metadata(tmp_path, change, message):
+    folder = make(tmp_path)
+    edit_meta(folder, change)
+    with pytest.raises(CaptureError) as e:
+        load_capture(folder)
+    assert message in str(e.value) and "cap" in str(e.value)
+
+
+def test_bad_files(tmp_path):
+    folder = make(tmp_path)
+    (folder / "capture.json").write_text("{ not json")
+    with pytest.raises(CaptureError, match=r"capture\.json: not valid JSON"):
+        load_capture(folder)
+
+    folder = make(tmp_path, "trunc")
+    data = (folder / "depth.exr").read_bytes()
+    (folder / "depth.exr").write_bytes(data[: len(data) // 3])
+    with pytest.raises(CaptureError, match=r"depth\.exr: (truncated|not a readable)"):
+        load_capture(folder)
+
+    folder = make(tmp_path, "swap")  # colour where depth belongs: wrong channels
+    shutil.copy(folder / "colour.exr", folder / "depth.exr")
+    with pytest.raises(CaptureError, match=r"depth\.exr: channels B, G, R; expected \(Z\)"):
+        load_capture(folder)
+
+    folder = make(tmp_path, "gone")
+    (folder / "colour.exr").unlink()
+    with pytest.raises(CaptureError, match=r"colour\.exr: missing"):
+        load_capture(folder)
+
+    folder = make(tmp_path, "nan")
+    colour, raw, camera, settings, _ = synth.make("sphere", 24, 16)
+    raw[3, 3] = np.nan
+    write_capture(folder, colour, raw, camera, settings, overwrite=True)
+    with pytest.raises(CaptureError, match=r"depth\.exr: holds NaN"):
+        load_capture(folder)
+
+
+def test_depth_conventions_encode_known_values():
+    z = np.array([[0.1, 1.0, 10.0, np.inf]])
+    std, s = synth.encode_depth(z, 0.1, 100.0, "standard")
+    assert np.allclose(std, [[0.0, 100 / 99.9 * 0.9, 100 / 99.9 * 0.99, 1.0]])
+    rev, s = synth.encode_depth(z, 0.1, 100.0, "reversed")
+    assert np.allclose(rev, 1 - std) and s["RESHADE_DEPTH_INPUT_IS_REVERSED"] == 1
+    inf, _ = synth.encode_depth(z, 0.1, 100.0, "reversed-infinite")
+    assert np.allclose(inf, [[1.0, 0.1, 0.01, 0.0]])

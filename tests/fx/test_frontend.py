@@ -1,0 +1,150 @@
+"""The FX front end: declarations read from the .fx, errors against the .fx file and line, the supported
+subset's limits, spirv-val on every module, and the SPIR-V cache."""
+from __future__ import annotations
+
+import subprocess
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from harness import fx
+from harness.errors import FxError
+from harness.fx import hlsl
+from harness.run import DEFAULT_EFFECT
+
+GOOD_TAIL = """
+texture T { Width = 8; Height = 8; Format = R32F; };
+void VS(in uint id : SV_VertexID, out float4 p : SV_Position, out float2 uv : TEXCOORD)
+{ uv = float2(id == 2 ? 2.0 : 0.0, id == 1 ? 2.0 : 0.0); p = float4(uv * float2(2, -2) + float2(-1, 1), 0, 1); }
+"""
+
+
+def load(text: str, tmp_path: Path, name="e.fx", defs=None):
+    p = tmp_path / name
+    p.write_text(text)
+    return fx.load_effect(p, {**fx.reshade_macros(64, 32), **(defs or {})})
+
+
+def test_ssilvb_declarations_come_from_the_fx():
+    eff = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(320, 180))
+    tech = eff.technique()
+    assert tech.name == "SSILVB"
+    assert [p.name for p in tech.passes][:2] == ["ViewDepth", "Normals"]
+    for p in tech.passes:  # each pass is named after what it produces (entry point and render target)
+        assert p.pixel_shader == f"PS_{p.name}"
+        assert all(rt == f"SSILVB_{p.name}Tex" for rt in p.render_targets)
+    assert eff.textures["SSILVB_ViewDepthTex"].format == "R32F"
+    assert (eff.textures["SSILVB_NormalsTex"].width, eff.textures["SSILVB_NormalsTex"].height) == (320, 180)
+    assert eff.textures["SSILVB_DepthTex"].semantic == "DEPTH"
+    assert eff.samplers["sSSILVB_ViewDepthTex"].mag_filter == "POINT"
+    dbg = eff.uniforms["SSILVB_DebugView"]
+    assert dbg.annotations["ui_items"].split("\0")[:3] == ["Off", "View depth", "Normals"]
+    assert eff.uniforms["SSILVB_FovY"].default == [60.0]
+    for u in eff.uniforms.values():
+        if u.source is None:
+            assert {"ui_label", "ui_tooltip", "ui_category"} <= set(u.annotations), u.name
+
+
+def test_every_module_is_valid_spirv():
+    eff = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(320, 180))
+    mods = fx.compile_technique(eff)
+    assert mods
+    with tempfile.TemporaryDirectory() as tmp:
+        for (stage, entry), m in mods.items():
+            p = Path(tmp) / f"{entry}.spv"
+            p.write_bytes(m.spirv)
+            r = subprocess.run(["spirv-val", "--target-env", "vulkan1.1", str(p)], capture_output=True, text=True)
+            assert r.returncode == 0, f"{entry}: {r.stdout}{r.stderr}"
+
+
+def test_second_compile_invokes_no_compiler(monkeypatch, tmp_path):
+    monkeypatch.setenv("SSILVB_CACHE_DIR", str(tmp_path / "cache"))
+    eff = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(96, 54))
+    first = fx.compile_technique(eff)
+    assert not any(m.cached for m in first.values())
+
+    def no_compiler(cmd, *a, **k):
+        if "glslangValidator" in str(cmd[0]) and "--version" not in cmd:
+            raise AssertionError("compiler invoked on a cached configuration")
+        return subprocess.run.__wrapped__(cmd, *a, **k)
+    real = subprocess.run
+    no_compiler.__wrapped__ = real
+    monkeypatch.setattr(hlsl.subprocess, "run", lambda cmd, *a, **k: no_compiler(cmd, *a, **k))
+    second = fx.compile_technique(eff)
+    assert all(m.cached for m in second.values())
+    assert {k: m.spirv for k, m in first.items()} == {k: m.spirv for k, m in second.items()}
+
+
+def test_compile_error_names_fx_file_and_line(tmp_path):
+    src = GOOD_TAIL + """
+float4 PS(float4 p : SV_Position) : SV_Target
+{
+    return undefined_thing;
+}
+technique X { pass { VertexShader = VS; PixelShader = PS; } }
+"""
+    eff = load(src, tmp_path)
+    with pytest.raises(FxError) as e:
+        fx.compile_technique(eff)
+    line = src.splitlines().index("    return undefined_thing;") + 1
+    assert f"e.fx:{line}:" in str(e.value) and "undefined_thing" in str(e.value)
+
+
+def test_error_in_a_header_names_the_header(tmp_path):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "h.fxh").write_text("float f()\n{\n    return 1.0 +;\n}\n")
+    src = '#include "inc/h.fxh"\n' + GOOD_TAIL + """
+float4 PS(float4 p : SV_Position) : SV_Target { return f(); }
+technique X { pass { VertexShader = VS; PixelShader = PS; } }
+"""
+    eff = load(src, tmp_path)
+    with pytest.raises(FxError, match=r"h\.fxh:3:"):
+        fx.compile_technique(eff)
+
+
+def test_preprocessor_errors_name_file_and_line(tmp_path):
+    with pytest.raises(FxError, match=r"e\.fx:3: '#error' : too old"):
+        load("#if 1\n\n#error \"too old\"\n#endif\n", tmp_path)
+    with pytest.raises(FxError, match=r"e\.fx:1:.*missing\.fxh"):
+        load('#include "missing.fxh"\n', tmp_path)
+
+
+@pytest.mark.parametrize("snippet, message", [
+    ("technique X { pass { ComputeShader = CS<8, 8>; } }", "compute passes are outside the supported subset"),
+    ("namespace N { }", "namespaces are outside the supported subset"),
+    ("storage2D S { Texture = T; };", "storage objects are outside the supported subset"),
+    ("texture1D L { Width = 4; };", "'texture1D' is outside the supported subset"),
+    ("sampler sT { Texture = T; AddressU = SIDEWAYS; };", "AddressU must be one of"),
+    ("texture U { Width = 4; Height = 4; Format = RGB9E5; };", "texture format 'RGB9E5'"),
+    ("uniform float A[4];", "uniform arrays are outside the supported subset"),
+    ("sampler sT { Texture = T; }; float4 g(float2 uv) { return tex2Dgather(sT, uv, 0); }",
+     "'tex2Dgather' (texture gathers) is outside the supported subset"),
+    ("float4 g(sampler2D s) { return tex2Dfetch(s, int2(0, 0)); }", "only on samplers declared at file scope"),
+    ("technique X { pass { VertexShader = VS; PixelShader = PS; RenderTarget = Nope; } }",
+     "renders to undeclared texture 'Nope'"),
+    ("texture T2 { Width = 8; Height = 8; Format = R32F; };\ntexture T2 { Width = 8; Height = 8; };",
+     "'T2' is declared twice"),
+])
+def test_outside_the_subset_is_a_clear_error(tmp_path, snippet, message):
+    src = GOOD_TAIL + "\n\n" + snippet + "\n"
+    with pytest.raises(FxError) as e:
+        load(src, tmp_path)
+    assert message in str(e.value)
+    line = len((GOOD_TAIL + "\n\n").splitlines()) + 1
+    assert f"e.fx:{line}" in str(e.value) or f"e.fx:{line + 1}" in str(e.value)
+
+
+def test_values_and_annotations(tmp_path):
+    eff = load(GOOD_TAIL + r'''
+uniform float3 C < ui_type = "color"; ui_label = "A" "B"; ui_tooltip = "line\nbreak"; > = float3(1, 2.5, -3);
+uniform int2 I = { 1, 2 };
+uniform bool B = true;
+texture Q { Width = BUFFER_WIDTH / 3 * 2; Height = (BUFFER_HEIGHT + 1) / 2; MipLevels = 3; Format = RG16F; };
+''', tmp_path)
+    c = eff.uniforms["C"]
+    assert c.type_name == "float3" and c.default == [1.0, 2.5, -3.0]
+    assert c.annotations["ui_label"] == "AB" and c.annotations["ui_tooltip"] == "line\nbreak"
+    assert eff.uniforms["I"].default == [1, 2] and eff.uniforms["B"].default == [True]
+    q = eff.textures["Q"]
+    assert (q.width, q.height, q.mip_levels, q.format) == (64 // 3 * 2, 16, 3, "RG16F")

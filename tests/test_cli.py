@@ -1,0 +1,74 @@
+"""The command line: run writes what it promises, compile reports file:line, bad input exits non-zero."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from harness.capture import load_capture
+from harness.cli import main
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_run_writes_outputs(tmp_path, capsys):
+    rc = main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "2",
+               "--set", "SSILVB_DebugView=2", "--validation"])
+    out = capsys.readouterr()
+    assert rc == 0, out.err
+    assert "validation:" not in out.err
+    d = tmp_path / "demo-room"
+    for f in ("final.exr", "final.png", "SSILVB_ViewDepthTex.exr", "SSILVB_NormalsTex.exr", "run.json"):
+        assert (d / f).is_file(), f
+    info = json.loads((d / "run.json").read_text())
+    assert [p["name"] for p in info["passes"]][:2] == ["ViewDepth", "Normals"]
+    assert info["timed_runs"] == 2 and info["device"]["name"]
+    assert info["uniforms"]["SSILVB_DebugView"] == [2]
+    cap = load_capture(REPO / "captures" / "demo-room")
+    assert info["uniforms"]["SSILVB_FovY"] == [cap.camera["fov_y_degrees"]]  # bound by `capture = "..."`
+    assert info["definitions"]["RESHADE_DEPTH_INPUT_IS_REVERSED"] == "1"
+    assert "[1/1] demo-room" in out.out
+
+
+def test_compile_prints_modules_and_reports_errors(tmp_path, capsys):
+    assert main(["compile", "--size", "64x32"]) == 0
+    assert "PS_Normals" in capsys.readouterr().out
+    bad = tmp_path / "bad.fx"
+    bad.write_text("float4 PS(float4 p : SV_Position) : SV_Target\n{\n    return nope;\n}\n"
+                   "technique T { pass { VertexShader = PS; PixelShader = PS; } }\n")
+    assert main(["compile", "--effect", str(bad)]) == 2
+    assert "bad.fx:3:" in capsys.readouterr().err
+
+
+def test_bad_capture_exits_nonzero_and_writes_nothing(tmp_path, capsys):
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "capture.json").write_text("[]")
+    assert main(["run", str(tmp_path / "broken"), "--out", str(tmp_path / "out")]) == 2
+    assert "capture.json" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_info(capsys):
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert "device:" in out and "glslang:" in out
+
+
+def test_preset_applies(tmp_path, capsys):
+    p = tmp_path / "p.ini"
+    p.write_text("Techniques=SSILVB@SSILVB.fx\nPreprocessorDefinitions=SSILVB_NORMAL_EDGE_ERROR=0.004\n\n"
+                 "[SSILVB.fx]\nSSILVB_DebugView=1\n")
+    assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--preset", str(p),
+                 "--repeat", "1"]) == 0
+    info = json.loads((tmp_path / "demo-room" / "run.json").read_text())
+    assert info["uniforms"]["SSILVB_DebugView"] == [1]
+    assert info["definitions"]["SSILVB_NORMAL_EDGE_ERROR"] == "0.004"
+    final = np.asarray(__import__("OpenImageIO").ImageInput.open(str(tmp_path / "demo-room" / "final.exr"))
+                       .read_image(format="float"))
+    assert np.allclose(final[..., 0], final[..., 1])  # the depth view is grey
+    p.write_text("[SSILVB.fx]\nSSILVB_FovY=400\n")
+    assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path / "x"), "--preset",
+                 str(p)]) == 2
+    err = capsys.readouterr().err
+    assert "p.ini:2: SSILVB_FovY = 400 is outside its range [5, 170]" in err
