@@ -6,24 +6,67 @@
 //
 // Reads only the game's colour and depth buffers. Honours the global RESHADE_DEPTH_* settings.
 //
-// Sections: 1 preprocessor settings, 2 UI uniforms, 3 textures and samplers, 4 helpers, 5 pixel shaders,
-// 6 technique. Passes are named after what they produce; the same name is used for the entry point
-// (PS_<Name>), the render target (SSILVB_<Name>Tex) and the harness's timing row.
+// Sections: 1 preprocessor settings, 2 UI uniforms, 3 textures and samplers, 4 helpers and accessors,
+// 5 pixel shaders, 6 technique. Passes are named after what they produce; the same name is used for the
+// entry point (PS_<Name>), the render target (SSILVB_<Name>Tex, SSILVB_<Name><Part>Tex) and the harness's
+// timing row.
 //
 // Licence: MIT (see LICENSE).
 
 // =============================================================================================================
-// 1. Preprocessor settings
+// 1. Preprocessor settings (ReShade shows those whose names are 8+ characters and do not start with "_")
 // =============================================================================================================
-// The global RESHADE_DEPTH_* settings are read in SSILVB/Depth.fxh, with ReShade.fxh's defaults.
+
+// 0 AO only | 1 + directional ambient | 2 + indirect diffuse (default) | 3 + rough specular.
+// Each step adds work: 1 four ambient lookups per slice; 2 a colour and a normal fetch per contributing sample.
+#ifndef SSILVB_FEATURES
+  #define SSILVB_FEATURES 2
+#endif
+// 0 | 1: run the slice pass at half resolution (a quarter of its cost) with a depth-aware upsample.
+#ifndef SSILVB_HALF_RES
+  #define SSILVB_HALF_RES 0
+#endif
+// 0 | 1: sky and far-plane pixels return at once (1, default). 0 only for measuring what the skip saves.
+#ifndef SSILVB_SKIP_SKY
+  #define SSILVB_SKIP_SKY 1
+#endif
+// 1-8: mip levels of view depth; samples far from the pixel read coarser ones (less bandwidth).
+#ifndef SSILVB_DEPTH_MIPS
+  #define SSILVB_DEPTH_MIPS 5
+#endif
+// 0 | 1: compile the per-pixel sample classification (debug view "Sample classes"). Costs a render target.
+#ifndef SSILVB_DEBUG
+  #define SSILVB_DEBUG 0
+#endif
+// Algorithm variants kept for the bench (see SSILVB/Bitmask.fxh and SSILVB/Slices.fxh):
+//   SSILVB_SECTORS 0 cosine (default) | 1 uniform;   SSILVB_ROUNDING 0 round (default) | 1 ceil | 2 floor;
+//   SSILVB_BACKFACE 0 along the pixel's view vector (default) | 1 along the sample's view ray;
+//   SSILVB_THICKNESS_MODEL 0 constant (default) | 1 growing with distance;
+//   SSILVB_VISIBILITY 0 bitmask (default) | 1 GTAO horizons | 2 HBIL (shaders/baselines/ set these);
+//   SSILVB_SKIP_FULLMASK, SSILVB_SKIP_NONEW, SSILVB_SKIP_TINY 1 (default) | 0 for measuring each skip.
+#ifndef SSILVB_TECHNIQUE
+  #define SSILVB_TECHNIQUE SSILVB
+#endif
 
 #include "SSILVB/Host.fxh"
+#include "SSILVB/Color.fxh"
 #include "SSILVB/Depth.fxh"
 #include "SSILVB/Normals.fxh"
+#include "SSILVB/Sampling.fxh"
+#include "SSILVB/Bitmask.fxh"
+#include "SSILVB/Denoise.fxh"
 
-#if SSILVB_HOST_VERSION < 1 || SSILVB_DEPTH_VERSION < 1 || SSILVB_NORMALS_VERSION < 1
+#if SSILVB_HOST_VERSION < 1 || SSILVB_DEPTH_VERSION < 1 || SSILVB_NORMALS_VERSION < 1 || SSILVB_SAMPLING_VERSION < 1 || SSILVB_BITMASK_VERSION < 1 || SSILVB_DENOISE_VERSION < 1 || SSILVB_COLOR_VERSION < 1
   #error "SSILVB.fx needs newer SSILVB/*.fxh headers: copy the whole SSILVB folder of this release"
 #endif
+
+#if SSILVB_HALF_RES
+  #define _SSILVB_SLICE_SCALE 2
+#else
+  #define _SSILVB_SLICE_SCALE 1
+#endif
+#define _SSILVB_SLICE_WIDTH (BUFFER_WIDTH / _SSILVB_SLICE_SCALE)
+#define _SSILVB_SLICE_HEIGHT (BUFFER_HEIGHT / _SSILVB_SLICE_SCALE)
 
 // =============================================================================================================
 // 2. UI uniforms
@@ -49,14 +92,112 @@ uniform float SSILVB_NearPlane <
     capture = "near";
 > = 0.1;
 
+uniform int SSILVB_Quality <
+    ui_type = "combo"; ui_items = "Low (1 x 4)\0Medium (2 x 6)\0High (3 x 8)\0Ultra (4 x 12)\0Custom\0";
+    ui_label = "Quality";
+    ui_tooltip = "Slices per pixel x samples per side of each slice. Custom uses the two sliders below.";
+    ui_category = "Quality";
+> = 1;
+
+uniform int SSILVB_CustomSlices <
+    ui_type = "slider"; ui_min = 1; ui_max = 16;
+    ui_label = "Custom slices";
+    ui_tooltip = "Slices per pixel when Quality is Custom. Cost grows linearly.";
+    ui_category = "Quality";
+> = 2;
+
+uniform int SSILVB_CustomSteps <
+    ui_type = "slider"; ui_min = 1; ui_max = 32;
+    ui_label = "Custom steps";
+    ui_tooltip = "Samples on each side of a slice when Quality is Custom. Cost grows linearly.";
+    ui_category = "Quality";
+> = 6;
+
+uniform float SSILVB_Radius <
+    ui_type = "drag"; ui_min = 0.05; ui_max = 50.0; ui_step = 0.01; ui_units = " m";
+    ui_label = "Radius";
+    ui_tooltip = "How far from a pixel occluders and light sources are searched, in view-space units\n"
+                 "(metres when the camera settings are right). Larger radii cost more bandwidth.";
+    ui_category = "Sampling";
+> = 1.5;
+
+uniform float SSILVB_Thickness <
+    ui_type = "drag"; ui_min = 0.001; ui_max = 10.0; ui_step = 0.001; ui_units = " m";
+    ui_label = "Thickness";
+    ui_tooltip = "Assumed thickness of everything on screen. Thin values let light pass behind poles and\n"
+                 "fences (the point of the bitmask); thick values approach horizon-based AO.";
+    ui_category = "Sampling";
+> = 0.25;
+
+uniform float SSILVB_StepPower <
+    ui_type = "slider"; ui_min = 1.0; ui_max = 3.0; ui_step = 0.05;
+    ui_label = "Step distribution";
+    ui_tooltip = "1 spaces samples evenly; higher values put more of them near the pixel.";
+    ui_category = "Sampling";
+> = 2.0;
+
+uniform float SSILVB_AOStrength <
+    ui_type = "slider"; ui_min = 0.0; ui_max = 1.0; ui_step = 0.01;
+    ui_label = "Occlusion strength";
+    ui_tooltip = "How much of the (directional) occlusion darkens the frame. 1 applies it fully.";
+    ui_category = "Lighting";
+> = 1.0;
+
+uniform float SSILVB_IndirectStrength <
+    ui_type = "slider"; ui_min = 0.0; ui_max = 4.0; ui_step = 0.01;
+    ui_label = "Indirect light strength";
+    ui_tooltip = "Scale of the diffuse bounce. 1 is the physically normalised bounce, with the frame's\n"
+                 "colour standing for surface albedo.";
+    ui_category = "Lighting";
+> = 1.0;
+
+uniform int SSILVB_AmbientSource <
+    ui_type = "combo"; ui_items = "Constant colour\0Sky / ground gradient\0Frame colour (adaptive)\0";
+    ui_label = "Ambient source";
+    ui_tooltip = "Where directional ambient reads the ambient light of each direction. Frame colour (the\n"
+                 "default) needs no tuning: it reads the blurred frame in that direction. The constant\n"
+                 "and gradient sources suit games whose ambient light is known.";
+    ui_category = "Lighting";
+> = 2;
+
+uniform float3 SSILVB_SkyColor <
+    ui_type = "color"; ui_label = "Sky / constant ambient colour";
+    ui_tooltip = "Ambient light from above (gradient source), or from everywhere (constant source).";
+    ui_category = "Lighting";
+> = float3(0.55, 0.65, 0.8);
+
+uniform float3 SSILVB_GroundColor <
+    ui_type = "color"; ui_label = "Ground ambient colour";
+    ui_tooltip = "Ambient light from below (gradient source).";
+    ui_category = "Lighting";
+> = float3(0.35, 0.3, 0.25);
+
+uniform float SSILVB_SpecularStrength <
+    ui_type = "slider"; ui_min = 0.0; ui_max = 2.0; ui_step = 0.01;
+    ui_label = "Specular strength";
+    ui_tooltip = "Scale of rough specular from the same samples (needs SSILVB_FEATURES 3).";
+    ui_category = "Lighting";
+> = 0.25;
+
+uniform float SSILVB_Roughness <
+    ui_type = "slider"; ui_min = 0.2; ui_max = 1.0; ui_step = 0.01;
+    ui_label = "Specular roughness";
+    ui_tooltip = "GGX roughness of the specular lobe. Screen-space samples suit rough lobes only.";
+    ui_category = "Lighting";
+> = 0.6;
+
 uniform int SSILVB_DebugView <
     ui_type = "combo";
-    ui_items = "Off\0View depth\0Normals\0";
+    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0";
     ui_label = "Debug view";
-    ui_tooltip = "View depth: grey, logarithmic from the near plane to 1000 near-plane units.\n"
-                 "Normals: view space, x right = red, y up = green, towards the camera = blue.";
+    ui_tooltip = "View depth: grey, logarithmic from the near plane to the far plane.\n"
+                 "Normals: view space, x right = red, y up = green, towards the camera = blue.\n"
+                 "Sample classes (SSILVB_DEBUG 1): cyan rejected, red occlusion only, dark contributing.";
     ui_category = "Debug";
 > = 0;
+
+// (slices, steps per side) of the quality presets: the one table the UI, presets/ and the bench share.
+static const int2 SSILVB_QUALITY[4] = { int2(1, 4), int2(2, 6), int2(3, 8), int2(4, 12) };
 
 // =============================================================================================================
 // 3. Textures and samplers
@@ -64,18 +205,41 @@ uniform int SSILVB_DebugView <
 
 texture SSILVB_ColorTex : COLOR;
 texture SSILVB_DepthTex : DEPTH;
-// View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes).
-texture SSILVB_ViewDepthTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; };
+// View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes),
+// with mips for far samples.
+texture SSILVB_ViewDepthTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = SSILVB_DEPTH_MIPS; };
 // View-space normal in xyz.
 texture SSILVB_NormalsTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+#if SSILVB_FEATURES >= 1
+// The frame in linear light, with mips: light for indirect samples and the adaptive ambient source.
+texture SSILVB_RadianceTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; MipLevels = 7; };
+#endif
+// Slice pass: indirect light (rgb) and AO (a); directional ambient occlusion ratio; specular; debug.
+texture SSILVB_SlicesTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+texture SSILVB_SlicesAmbientTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+texture SSILVB_DenoisedTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+texture SSILVB_DenoisedAmbientTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+#if SSILVB_DEBUG
+texture SSILVB_SlicesDebugTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+#endif
 
 sampler sSSILVB_ColorTex { Texture = SSILVB_ColorTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DepthTex { Texture = SSILVB_DepthTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_ViewDepthTex { Texture = SSILVB_ViewDepthTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_NormalsTex { Texture = SSILVB_NormalsTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+#if SSILVB_FEATURES >= 1
+sampler sSSILVB_RadianceTex { Texture = SSILVB_RadianceTex; MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
+#endif
+sampler sSSILVB_SlicesTex { Texture = SSILVB_SlicesTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_SlicesAmbientTex { Texture = SSILVB_SlicesAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_DenoisedTex { Texture = SSILVB_DenoisedTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_DenoisedAmbientTex { Texture = SSILVB_DenoisedAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+#if SSILVB_DEBUG
+sampler sSSILVB_SlicesDebugTex { Texture = SSILVB_SlicesDebugTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+#endif
 
 // =============================================================================================================
-// 4. Helpers
+// 4. Helpers and the accessors of SSILVB/Slices.fxh
 // =============================================================================================================
 
 static const float2 SSILVB_PixelSize = float2(BUFFER_RCP_WIDTH, BUFFER_RCP_HEIGHT);
@@ -87,25 +251,58 @@ void SSILVB_VS(in uint id : SV_VertexID, out float4 position : SV_Position, out 
     position = float4(uv * float2(2.0, -2.0) + float2(-1.0, 1.0), 0.0, 1.0);
 }
 
+float2 SSILVB_PixelUV(int2 p) { return (float2(p) + 0.5) * SSILVB_PixelSize; }
+
+float SSILVB_FetchViewZ(float2 uv, float lod) { return tex2Dlod(sSSILVB_ViewDepthTex, float4(uv, 0.0, lod)).x; }
+
+float3 SSILVB_FetchNormal(float2 uv) { return tex2Dlod(sSSILVB_NormalsTex, float4(uv, 0.0, 0.0)).xyz; }
+
+#if SSILVB_FEATURES >= 1
+float3 SSILVB_FetchRadiance(float2 uv, float lod) { return tex2Dlod(sSSILVB_RadianceTex, float4(uv, 0.0, lod)).rgb; }
+
+// Ambient light arriving from view-space direction w at view position P.
+float3 SSILVB_AmbientRadiance(float3 w, float3 P)
+{
+    if (SSILVB_AmbientSource == 0)
+        return SSILVB_SkyColor;
+    float3 gradient = lerp(SSILVB_GroundColor, SSILVB_SkyColor, saturate(w.y * 0.5 + 0.5));
+    if (SSILVB_AmbientSource == 1)
+        return gradient;
+    // Frame colour: the blurred frame where a point one radius away in direction w lands on screen.
+    float3 q = P + w * SSILVB_Radius;
+    if (q.z < 0.05 * P.z)
+        return gradient; // towards the camera, behind it: nothing on screen says what is there
+    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
+    float2 ndc = q.xy / (q.z * tanHalfFov);
+    return SSILVB_FetchRadiance(saturate(float2(ndc.x, -ndc.y) * 0.5 + 0.5), 5.0);
+}
+#endif
+
+#include "SSILVB/Slices.fxh"
+
 // View-space position at integer pixel `p`; z = 0 outside the screen (SSILVB_SideError reads that as "no tap").
 float3 SSILVB_PositionAt(int2 p, float2 tanHalfFov)
 {
     if (p.x < 0 || p.y < 0 || p.x >= BUFFER_WIDTH || p.y >= BUFFER_HEIGHT)
         return 0.0;
-    float2 uv = (float2(p) + 0.5) * SSILVB_PixelSize;
-    float z = tex2Dlod(sSSILVB_ViewDepthTex, float4(uv, 0.0, 0.0)).x;
-    return SSILVB_ViewPosition(uv, z, tanHalfFov);
+    float2 uv = SSILVB_PixelUV(p);
+    return SSILVB_ViewPosition(uv, SSILVB_FetchViewZ(uv, 0.0), tanHalfFov);
+}
+
+int2 SSILVB_QualitySetting()
+{
+    return SSILVB_Quality >= 4 ? int2(SSILVB_CustomSlices, SSILVB_CustomSteps) : SSILVB_QUALITY[clamp(SSILVB_Quality, 0, 3)];
 }
 
 // =============================================================================================================
 // 5. Pixel shaders
 // =============================================================================================================
 
-// ViewDepth: the game's depth as view-space z.
+// ViewDepth: the game's depth as view-space z (sky and invalid depth at the far plane).
 float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     float raw = tex2Dlod(sSSILVB_DepthTex, float4(SSILVB_DepthUV(uv), 0.0, 0.0)).x;
-    return SSILVB_ViewZ(SSILVB_LinearizeDepth(raw), SSILVB_NearPlane);
+    return SSILVB_ViewZ(SSILVB_SanitizedLinearDepth(raw), SSILVB_NearPlane);
 }
 
 // Normals: view-space normals reconstructed from ViewDepth.
@@ -122,33 +319,172 @@ float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     return float4(n, 1.0);
 }
 
-// Output: the frame the game presents (debug views replace it).
+#if SSILVB_FEATURES >= 1
+// Radiance: the frame in linear light (mips are generated after the pass).
+float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    return float4(SSILVB_ToLinear(tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0)).rgb), 1.0);
+}
+#endif
+
+// Slices: noisy AO, directional ambient, indirect light (and specular) at slice resolution.
+void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float4 slices : SV_Target0,
+               out float4 ambient : SV_Target1
+#if SSILVB_DEBUG
+               , out float4 debug : SV_Target2
+#endif
+               )
+{
+    int2 p = int2(vpos.xy) * _SSILVB_SLICE_SCALE; // at half resolution: the top-left pixel of each 2 x 2
+    float2 uv = SSILVB_PixelUV(p);
+    float z = SSILVB_FetchViewZ(uv, 0.0);
+    SSILVB_Lighting L = SSILVB_Unoccluded();
+#if SSILVB_SKIP_SKY
+    if (!SSILVB_IsSky(z, SSILVB_NearPlane))
+#endif
+    {
+        SSILVB_Params prm;
+        int2 q = SSILVB_QualitySetting();
+        prm.slices = q.x;
+        prm.steps = q.y;
+        prm.radius = SSILVB_Radius;
+        prm.thickness = SSILVB_Thickness;
+        prm.power = SSILVB_StepPower;
+        prm.tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
+        prm.focalPx = 0.5 * BUFFER_HEIGHT / prm.tanHalfFov.y;
+        prm.pixelSize = SSILVB_PixelSize;
+        prm.roughness = SSILVB_Roughness;
+        prm.frame = 0; // static noise: without temporal accumulation, moving noise only flickers
+        float3 P = SSILVB_ViewPosition(uv, z, prm.tanHalfFov);
+        L = SSILVB_IntegrateSlices(uv, float2(p), P, SSILVB_FetchNormal(uv), prm);
+    }
+    slices = float4(L.indirect, L.ao);
+    // Directional ambient as a per-channel occlusion ratio; with a constant source it equals the AO.
+    ambient = float4(L.ambient / max(L.ambientOpen, 1e-6), dot(L.specular, float3(0.2126, 0.7152, 0.0722)));
+#if SSILVB_FEATURES < 1
+    ambient.rgb = L.ao;
+#endif
+#if SSILVB_DEBUG
+    debug = L.debug;
+#endif
+}
+
+// Denoised: an edge-aware spatial filter guided by depth and normals, at full resolution (and the
+// depth-aware upsample of a half-resolution slice pass).
+void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 slices : SV_Target0,
+                 out float4 ambient : SV_Target1)
+{
+    int2 p = int2(vpos.xy);
+    float z = SSILVB_FetchViewZ(uv, 0.0);
+    slices = float4(0.0, 0.0, 0.0, 1.0);
+    ambient = float4(1.0, 1.0, 1.0, 0.0);
+    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+        return;
+    float3 n = SSILVB_FetchNormal(uv);
+    int2 base = p / _SSILVB_SLICE_SCALE;
+    const int r = 2 / _SSILVB_SLICE_SCALE; // 5 x 5 at full resolution, 3 x 3 slice texels at half
+    float4 sumS = 0.0, sumA = 0.0;
+    float sumW = 0.0;
+    float bestW = -1.0;
+    float4 nearS = 0.0, nearA = 0.0;
+    [unroll] for (int dy = -r; dy <= r; dy++)
+    [unroll] for (int dx = -r; dx <= r; dx++)
+    {
+        int2 t = clamp(base + int2(dx, dy), 0, int2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT) - 1);
+        float2 tuv = SSILVB_PixelUV(t * _SSILVB_SLICE_SCALE);
+        float w = SSILVB_EdgeWeight(z, n, SSILVB_FetchViewZ(tuv, 0.0), SSILVB_FetchNormal(tuv))
+                * exp(-0.25 * float(dx * dx + dy * dy));
+        float2 suv = (float2(t) + 0.5) / float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT);
+        float4 s = tex2Dlod(sSSILVB_SlicesTex, float4(suv, 0.0, 0.0));
+        float4 a = tex2Dlod(sSSILVB_SlicesAmbientTex, float4(suv, 0.0, 0.0));
+        sumS += w * s;
+        sumA += w * a;
+        sumW += w;
+        if (w > bestW) { bestW = w; nearS = s; nearA = a; }
+    }
+    slices = sumW > 1e-4 ? sumS / sumW : nearS;
+    ambient = sumW > 1e-4 ? sumA / sumW : nearA;
+}
+
+// Output: the game's frame with (directional) occlusion applied and the bounce added; or a debug view.
 float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     float4 color = tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0));
+    float z = SSILVB_FetchViewZ(uv, 0.0);
+    float4 lit = tex2Dlod(sSSILVB_DenoisedTex, float4(uv, 0.0, 0.0));       // indirect rgb, AO
+    float4 amb = tex2Dlod(sSSILVB_DenoisedAmbientTex, float4(uv, 0.0, 0.0)); // ambient ratio rgb, specular
     if (SSILVB_DebugView == 1)
-    {
-        float z = tex2Dlod(sSSILVB_ViewDepthTex, float4(uv, 0.0, 0.0)).x / SSILVB_NearPlane;
-        return float4((log2(max(z, 1.0)) / log2(1000.0)).xxx, 1.0);
-    }
+        return float4((log2(max(z / SSILVB_NearPlane, 1.0)) / log2(RESHADE_DEPTH_LINEARIZATION_FAR_PLANE)).xxx, 1.0);
     if (SSILVB_DebugView == 2)
     {
-        float3 n = tex2Dlod(sSSILVB_NormalsTex, float4(uv, 0.0, 0.0)).xyz;
+        float3 n = SSILVB_FetchNormal(uv);
         return float4(float3(n.x, n.y, -n.z) * 0.5 + 0.5, 1.0);
     }
-    return color;
+    if (SSILVB_DebugView == 3)
+        return float4(lit.aaa, 1.0);
+    if (SSILVB_DebugView == 4)
+        return float4(amb.rgb, 1.0);
+    if (SSILVB_DebugView == 5)
+        return float4(SSILVB_FromLinear(lit.rgb * SSILVB_IndirectStrength), 1.0);
+    if (SSILVB_DebugView == 6)
+        return float4(SSILVB_FromLinear(amb.aaa * SSILVB_SpecularStrength), 1.0);
+    if (SSILVB_DebugView == 7)
+    {
+#if SSILVB_DEBUG
+        return float4(tex2Dlod(sSSILVB_SlicesDebugTex, float4(uv, 0.0, 0.0)).aaa, 1.0);
+#else
+        return float4((1.0 - lit.a).xxx, 1.0);
+#endif
+    }
+    if (SSILVB_DebugView == 8)
+    {
+#if SSILVB_DEBUG
+        float4 d = tex2Dlod(sSSILVB_SlicesDebugTex, float4(uv, 0.0, 0.0));
+        return float4(d.y, d.x, d.x, 1.0); // cyan: rejected; red: occlusion only; dark: contributing
+#else
+        return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with SSILVB_DEBUG 1
+#endif
+    }
+    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+        return color;
+    float3 lin = SSILVB_ToLinear(color.rgb);
+    float3 occlusion = lerp(1.0, amb.rgb, SSILVB_AOStrength);
+    float3 outLin = lin * occlusion;
+#if SSILVB_FEATURES >= 2
+    outLin += SSILVB_IndirectStrength * lin * lit.rgb; // the frame's colour stands for albedo
+#endif
+#if SSILVB_FEATURES >= 3
+    outLin += SSILVB_SpecularStrength * amb.a;
+#endif
+    return float4(SSILVB_FromLinear(outLin), color.a);
 }
 
 // =============================================================================================================
 // 6. Technique
 // =============================================================================================================
 
-technique SSILVB <
+technique SSILVB_TECHNIQUE <
     ui_label = "SSILVB";
     ui_tooltip = "Screen-space indirect lighting with a visibility bitmask (Therrien, Levesque, Gilet 2023).";
 >
 {
     pass ViewDepth { VertexShader = SSILVB_VS; PixelShader = PS_ViewDepth; RenderTarget = SSILVB_ViewDepthTex; }
     pass Normals   { VertexShader = SSILVB_VS; PixelShader = PS_Normals;   RenderTarget = SSILVB_NormalsTex; }
+#if SSILVB_FEATURES >= 1
+    pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = SSILVB_RadianceTex; }
+#endif
+    pass Slices
+    {
+        VertexShader = SSILVB_VS; PixelShader = PS_Slices;
+        RenderTarget0 = SSILVB_SlicesTex; RenderTarget1 = SSILVB_SlicesAmbientTex;
+#if SSILVB_DEBUG
+        RenderTarget2 = SSILVB_SlicesDebugTex;
+#endif
+    }
+    pass Denoised
+    {
+        VertexShader = SSILVB_VS; PixelShader = PS_Denoised;
+        RenderTarget0 = SSILVB_DenoisedTex; RenderTarget1 = SSILVB_DenoisedAmbientTex;
+    }
     pass Output    { VertexShader = SSILVB_VS; PixelShader = PS_Output; }
 }

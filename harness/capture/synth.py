@@ -35,6 +35,13 @@ class Sphere:
 
 
 @dataclass
+class Box:
+    lo: tuple  # axis-aligned box corners
+    hi: tuple
+    albedo: tuple = (0.7, 0.7, 0.7)
+
+
+@dataclass
 class Hit:
     z: np.ndarray        # (H, W) view z; inf where the ray hits nothing (sky)
     normal: np.ndarray   # (H, W, 3) unit normal facing the camera; 0 for sky
@@ -72,6 +79,8 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
                 t = np.where(np.abs(denom) > 1e-12, obj.offset / denom, np.inf)
             t = np.where(t > 0, t, np.inf)
             nrm = np.broadcast_to(n, d.shape)
+        elif isinstance(obj, Box):
+            t, nrm = _box(d, np.asarray(obj.lo, float), np.asarray(obj.hi, float))
         else:
             c = np.asarray(obj.centre, float)
             b = d @ c
@@ -93,6 +102,23 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
     flip = np.einsum("hwk,hwk->hw", normal, pos) > 0
     normal = np.where(flip[..., None], -normal, normal)
     return Hit(best, normal, albedo, pos, index)
+
+
+def _box(d: np.ndarray, lo: np.ndarray, hi: np.ndarray):
+    """Slab test from the origin: entry distance (inf on a miss) and the normal of the entry face."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = 1.0 / d
+        t0, t1 = lo * inv, hi * inv
+    tmin, tmax = np.minimum(t0, t1), np.maximum(t0, t1)
+    tmin = np.where(np.isnan(tmin), -np.inf, tmin)
+    tmax = np.where(np.isnan(tmax), np.inf, tmax)
+    enter, leave = tmin.max(axis=-1), tmax.min(axis=-1)
+    axis = tmin.argmax(axis=-1)
+    t = np.where((enter <= leave) & (enter > 0), enter, np.inf)
+    nrm = np.zeros(d.shape)
+    sign = -np.sign(np.take_along_axis(d, axis[..., None], axis=-1))[..., 0]
+    np.put_along_axis(nrm, axis[..., None], sign[..., None], axis=-1)
+    return t, nrm
 
 
 # -------------------------------------------------------------------------------------------------------------
@@ -149,11 +175,14 @@ SCENES = {
     # The inside corner of a box: floor, left wall and back wall.
     "box-corner": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.0, (0.8, 0.2, 0.2)),
                            Plane((0, 0, -1), -7.0, (0.7, 0.7, 0.7))],
-    # The demo room: a box corner with a sphere and a thin pole; the open top shows sky.
-    "demo-room": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.5, (0.8, 0.2, 0.2)),
-                          Plane((0, 0, -1), -8.0, (0.7, 0.7, 0.65)),
-                          Sphere((0.6, -0.6, 4.5), 0.9, (0.2, 0.4, 0.8)),
-                          Sphere((-1.2, 0.9, 6.0), 0.35, (0.9, 0.8, 0.3))],
+    # The demo room: a floor, a red left wall and a back wall under open sky, a sphere, a thin pole in front
+    # of the back wall, a small bright sphere.
+    "demo-room": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)),
+                          Box((-2.9, -1.5, 1.0), (-2.5, 1.2, 9.0), (0.8, 0.2, 0.2)),
+                          Box((-2.9, -1.5, 8.0), (4.5, 1.6, 8.4), (0.7, 0.7, 0.65)),
+                          Box((1.6, -1.5, 6.6), (1.72, 1.3, 6.72), (0.75, 0.75, 0.75)),
+                          Sphere((0.4, -0.6, 4.5), 0.9, (0.2, 0.4, 0.8)),
+                          Sphere((-1.4, -1.15, 5.2), 0.35, (0.95, 0.85, 0.3))],
 }
 
 

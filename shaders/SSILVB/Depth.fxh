@@ -93,11 +93,30 @@ float SSILVB_LinearizeDepth(float raw)
     return d / (d + F * (1.0 - d));
 }
 
+// Linear depth at or beyond which a pixel is sky or far plane. Tolerant on purpose: a filtered D24 far
+// plane reads 0.99999994, not 1, and reversed and infinite-far buffers end at 0.
+#ifndef SSILVB_SKY_LINEAR_DEPTH
+  #define SSILVB_SKY_LINEAR_DEPTH 0.999
+#endif
+
+// ReShade's linear depth, with anything outside [0, 1] (NaN, negative, beyond the far plane) taken as sky.
+float SSILVB_SanitizedLinearDepth(float raw)
+{
+    float lin = SSILVB_LinearizeDepth(raw);
+    return (lin >= 0.0 && lin <= 1.0) ? lin : 1.0;
+}
+
 // View-space z from ReShade's linear depth. ReShade's linearisation assumes a near plane at 1 and a far
 // plane at F, so z / near = lin * (F - 1) + 1: exact when F is the game's far / near ratio.
 float SSILVB_ViewZ(float lin, float nearPlane)
 {
     return nearPlane * (lin * (RESHADE_DEPTH_LINEARIZATION_FAR_PLANE - 1.0) + 1.0);
+}
+
+// Whether view depth z (from SSILVB_ViewZ) is sky or far plane.
+bool SSILVB_IsSky(float z, float nearPlane)
+{
+    return !(z < SSILVB_ViewZ(SSILVB_SKY_LINEAR_DEPTH, nearPlane));
 }
 
 // tan(fov / 2) along x and y, from the vertical field of view in degrees and the aspect ratio.

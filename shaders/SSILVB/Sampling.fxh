@@ -1,0 +1,79 @@
+// SSILVB/Sampling.fxh: what every visibility representation shares (the bitmask, and the GTAO and HBIL
+// baselines), so that the bench compares the representation and nothing else: per-pixel noise, slice
+// directions, the slice frame, and the distribution of steps along a slice.
+//
+// Version history
+//   1  first version.
+#ifndef SSILVB_SAMPLING_FXH
+#define SSILVB_SAMPLING_FXH
+#define SSILVB_SAMPLING_VERSION 1
+
+static const float SSILVB_PI = 3.14159265;
+static const float SSILVB_HALF_PI = 1.57079633;
+
+// Interleaved gradient noise (J. Jimenez, "Next Generation Post Processing in Call of Duty: Advanced
+// Warfare", SIGGRAPH 2014): cheap, well spread over a pixel neighbourhood, which the spatial denoiser averages.
+float SSILVB_IGN(float2 pixel)
+{
+    return frac(52.9829189 * frac(dot(pixel, float2(0.06711056, 0.00583715))));
+}
+
+// Two decorrelated noise values per pixel: slice rotation and step jitter (the talk's fix for banding).
+float2 SSILVB_Noise(float2 pixel, int frame)
+{
+    float2 p = pixel + float(frame % 64) * float2(5.588238, 5.588238);
+    return float2(SSILVB_IGN(p), SSILVB_IGN(p.yx + float2(17.0, 31.0)));
+}
+
+// One slice: the plane through the eye, the pixel and a screen direction.
+struct SSILVB_Slice
+{
+    float2 dirUV;     // screen direction in uv units per pixel (v down)
+    float3 ortho;     // unit vector in the slice plane, orthogonal to the view vector, towards dirUV
+    float n;          // signed angle of the projected normal from the view vector (towards ortho > 0)
+    float cosN;
+    float sinN;
+    float projLen;    // length of the normal projected into the slice plane
+};
+
+// Slice `phi` (radians, screen space) at a pixel with view vector V (unit, pixel to eye) and normal N.
+// The construction follows GTAO (Jimenez et al. 2016, "Practical Realtime Strategies for Accurate Indirect
+// Occlusion", and XeGTAO's XeGTAO.hlsli).
+SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
+{
+    SSILVB_Slice s;
+    float2 d = float2(cos(phi), sin(phi));
+    s.dirUV = float2(d.x, -d.y) * pixelSize;          // view y is up, uv v is down
+    float3 dirV = float3(d, 0.0);
+    float3 ortho = dirV - dot(dirV, V) * V;
+    s.ortho = ortho * rsqrt(max(dot(ortho, ortho), 1e-20));
+    float3 axis = cross(s.ortho, V);                  // unit: ortho and V are orthonormal
+    float3 projN = N - axis * dot(N, axis);
+    s.projLen = length(projN);
+    s.cosN = saturate(dot(projN, V) / max(s.projLen, 1e-20));
+    s.n = (dot(s.ortho, projN) < 0.0 ? -1.0 : 1.0) * acos(s.cosN);
+    s.sinN = sin(s.n);
+    return s;
+}
+
+// Slice angle (0 along V, > 0 towards ortho) of a sample direction `w` (unit) on slice side `side` (+1 or -1),
+// taken from its elevation above the pixel's tangent plane: a direction in the slice at angle t has
+// dot(w, N) = projLen cos(t - n). Samples sit at texel centres, slightly off the slice plane; measuring them
+// by elevation keeps every sample of a plane exactly on its horizon, where acos(dot(w, V)) would lift
+// in-plane samples above it (false occlusion on every tilted plane).
+float SSILVB_SliceAngle(SSILVB_Slice s, float3 N, float3 w, float side)
+{
+    return s.n + side * acos(clamp(dot(w, N) / max(s.projLen, 1e-6), -1.0, 1.0));
+}
+
+// Distance in pixels of step j (0-based) of `steps` along a slice of `radiusPx` pixels. Power-law
+// distribution (XeGTAO's sample distribution power, Bevy: quadratic) puts more samples near the pixel;
+// per-pixel jitter in [0, 1) moves them between pixels, which removes the banding the talk describes. The
+// first sample is at least a pixel away: the pixel itself carries no occlusion.
+float SSILVB_StepDistance(int j, int steps, float jitter, float radiusPx, float power)
+{
+    float t = pow((float(j) + jitter) / float(steps), power);
+    return 1.0 + t * max(radiusPx - 1.0, 0.0);
+}
+
+#endif // SSILVB_SAMPLING_FXH

@@ -1,0 +1,265 @@
+// SSILVB/Slices.fxh: the slice pass. Per pixel, S slices in noise-rotated screen directions, each marched
+// both ways with jittered power-law steps up to a radius in view-space units. From the same samples:
+//   AO (cosine-weighted visibility), directional occlusion of ambient light (4 sub-regions of the mask,
+//   each weighting an ambient lookup in its centre direction), indirect diffuse light (a sample lights only
+//   the sectors it newly occludes) and, with SSILVB_FEATURES >= 3, rough GGX specular from the same samples.
+//
+// SSILVB_VISIBILITY selects the representation, everything else staying equal (for the bench):
+//   0 visibility bitmask (this effect), 1 GTAO horizons (Jimenez et al. 2016), 2 HBIL horizons with
+//   indirect light between successive horizons (Mayaux 2018).
+//
+// The including file provides the accessors (FidelityFX style: the core never touches resources):
+//   float  SSILVB_FetchViewZ(float2 uv, float lod);
+//   float3 SSILVB_FetchNormal(float2 uv);
+//   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 2
+//   float3 SSILVB_AmbientRadiance(float3 w, float3 P);      // only with SSILVB_FEATURES >= 1
+//
+// Slices are weighted by |projected normal| * M (their share of the cosine-weighted hemisphere), so that
+// AO = 1 under open sky and a fully lit hemisphere of radiance L gives indirect light L (normalised
+// irradiance E / pi), for every representation.
+//
+// Version history
+//   1  first version.
+#ifndef SSILVB_SLICES_FXH
+#define SSILVB_SLICES_FXH
+#define SSILVB_SLICES_VERSION 1
+
+#ifndef SSILVB_VISIBILITY
+  #define SSILVB_VISIBILITY 0
+#endif
+#ifndef SSILVB_FEATURES
+  #define SSILVB_FEATURES 2
+#endif
+#ifndef SSILVB_BACKFACE
+  #define SSILVB_BACKFACE 0
+#endif
+#ifndef SSILVB_THICKNESS_MODEL
+  #define SSILVB_THICKNESS_MODEL 0
+#endif
+#ifndef SSILVB_SKIP_FULLMASK
+  #define SSILVB_SKIP_FULLMASK 1
+#endif
+#ifndef SSILVB_SKIP_NONEW
+  #define SSILVB_SKIP_NONEW 1
+#endif
+#ifndef SSILVB_SKIP_TINY
+  #define SSILVB_SKIP_TINY 1
+#endif
+#ifndef SSILVB_DEPTH_MIPS
+  #define SSILVB_DEPTH_MIPS 5
+#endif
+
+// Samples further than 2^SSILVB_DEPTH_MIP_OFFSET pixels read coarser depth mips (XeGTAO uses 3.3).
+static const float SSILVB_DEPTH_MIP_OFFSET = 3.0;
+
+struct SSILVB_Params
+{
+    int slices;
+    int steps;          // per side
+    float radius;       // view-space units
+    float thickness;    // view-space units
+    float power;        // step distribution exponent
+    float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
+    float2 pixelSize;   // uv size of one full-resolution pixel
+    float2 tanHalfFov;
+    float roughness;    // GGX alpha = roughness^2
+    int frame;
+};
+
+struct SSILVB_Lighting
+{
+    float ao;
+    float3 indirect;
+    float3 ambient;      // occluded ambient, cosine-weighted (E / pi)
+    float3 ambientOpen;  // the same lookups unoccluded
+    float3 specular;
+    float4 debug;        // rejected, occlusion-only, contributing sample fractions; mask occupancy
+};
+
+SSILVB_Lighting SSILVB_Unoccluded()
+{
+    SSILVB_Lighting r;
+    r.ao = 1.0; r.indirect = 0.0; r.ambient = 1.0; r.ambientOpen = 1.0; r.specular = 0.0; r.debug = 0.0;
+    return r;
+}
+
+// GGX normal distribution (Walter et al. 2007), alpha = roughness^2.
+float SSILVB_GGX(float NdotH, float alpha)
+{
+    float a2 = alpha * alpha;
+    float d = NdotH * NdotH * (a2 - 1.0) + 1.0;
+    return a2 / (SSILVB_PI * d * d + 1e-7);
+}
+
+SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3 N, SSILVB_Params prm)
+{
+    SSILVB_Lighting r = SSILVB_Unoccluded();
+    float3 V = -P * rsqrt(dot(P, P));
+    float radiusPx = prm.radius * prm.focalPx / P.z;
+#if SSILVB_SKIP_TINY
+    if (radiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
+        return r;
+#endif
+    float2 noise = SSILVB_Noise(pixel, prm.frame);
+    float R2 = prm.radius * prm.radius;
+    float wSum = 0.0, aoSum = 0.0;
+    float3 giSum = 0.0, ambSum = 0.0, openSum = 0.0, specSum = 0.0;
+    float nRejected = 0.0, nOcclusionOnly = 0.0, nContributing = 0.0, occupancy = 0.0;
+    float3 R = reflect(-V, N);
+    float alpha = max(prm.roughness * prm.roughness, 0.02);
+
+    [loop] for (int i = 0; i < prm.slices; i++)
+    {
+        float phi = (float(i) + noise.x) * SSILVB_PI / float(prm.slices);
+        SSILVB_Slice s = SSILVB_MakeSlice(phi, V, N, prm.pixelSize);
+        float mass = SSILVB_SliceMass(s);
+        float w = s.projLen * mass;
+        float3 gi = 0.0, spec = 0.0;
+#if SSILVB_VISIBILITY == 0
+        uint mask = 0u;
+#else
+        float hPos = s.n + SSILVB_HALF_PI, hNeg = s.n - SSILVB_HALF_PI; // horizons start at the hemisphere edge
+#endif
+        bool full = false;
+        [loop] for (int side = 0; side < 2 && !full; side++)
+        {
+            float sgn = side == 0 ? 1.0 : -1.0;
+            [loop] for (int j = 0; j < prm.steps; j++)
+            {
+                float dist = SSILVB_StepDistance(j, prm.steps, noise.y, radiusPx, prm.power);
+                float2 suv = uv + sgn * s.dirUV * dist;
+                if (any(suv < 0.0) || any(suv > 1.0))
+                    break; // off screen: nothing further along this side is known
+                // Coarser depth for far samples. Every sample is moved to the centre of the texel it reads
+                // (as XeGTAO rounds its offsets): a depth placed at another screen position than its own puts
+                // a grazing plane in front of itself.
+                float lod = floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, float(SSILVB_DEPTH_MIPS - 1)));
+                float2 mipSize = floor(1.0 / (prm.pixelSize * exp2(lod)));
+                suv = (floor(suv * mipSize) + 0.5) / mipSize;
+                float3 Ps = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
+                float3 delta = Ps - P;
+                float d2 = dot(delta, delta);
+                if (!(d2 <= R2) || d2 < 1e-12)
+                    continue; // outside the search sphere (sky included), or the pixel itself
+                float3 wF = delta * rsqrt(d2);
+                float tF = SSILVB_SliceAngle(s, N, wF, sgn);
+#if SSILVB_VISIBILITY == 0
+  #if SSILVB_THICKNESS_MODEL == 0
+                float thickness = prm.thickness;
+  #else
+                float thickness = max(prm.thickness, 0.1 * Ps.z); // grows with distance (GT-VBGI's choice)
+  #endif
+  #if SSILVB_BACKFACE == 0
+                float3 back = Ps - V * thickness;                      // along the pixel's view vector
+  #else
+                float3 back = Ps + Ps * (thickness * rsqrt(dot(Ps, Ps))); // along the sample's own view ray
+  #endif
+                float3 wB = normalize(back - P);
+                float tB = SSILVB_SliceAngle(s, N, wB, sgn);
+                uint bits = SSILVB_SectorMask(SSILVB_SectorCoord(s, min(tF, tB), mass),
+                                              SSILVB_SectorCoord(s, max(tF, tB), mass));
+                uint newBits = bits & ~mask;
+  #if SSILVB_FEATURES >= 2
+    #if SSILVB_SKIP_NONEW
+                if (newBits != 0u) // no new sector: no light can arrive through it, skip fetches and math
+    #endif
+                {
+                    // A Lambertian surface's radiance does not depend on the direction it is seen from:
+                    // the sample's radiance as the camera sees it is what the pixel receives, provided the
+                    // pixel sees the same (front) side. The facing test only rejects back sides.
+                    float facing = dot(SSILVB_FetchNormal(suv), wF) < 0.0 ? 1.0 : 0.0;
+                    float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
+                    float lw = SSILVB_SectorLightWeight(s, newBits, tF, mass);
+                    gi += lw * L;
+    #if SSILVB_FEATURES >= 3
+                    float3 H = normalize(V + wF);
+                    spec += lw * L * SSILVB_GGX(saturate(dot(N, H)), alpha);
+    #endif
+                    nOcclusionOnly += newBits != 0u && facing == 0.0 ? 1.0 : 0.0;
+                    nContributing += newBits != 0u && facing > 0.0 ? 1.0 : 0.0;
+                }
+  #endif
+                nRejected += newBits == 0u ? 1.0 : 0.0;
+                mask |= bits;
+  #if SSILVB_SKIP_FULLMASK
+                if (mask == 0xFFFFFFFFu) { full = true; break; } // no later sample can change anything
+  #endif
+#else
+                // Horizon methods: a sample counts only when it raises the horizon on its side.
+                float tC = clamp(tF, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
+                float old = sgn > 0.0 ? hPos : hNeg;
+                bool raises = sgn > 0.0 ? tC < hPos : tC > hNeg;
+                if (raises)
+                {
+  #if SSILVB_VISIBILITY == 2 && SSILVB_FEATURES >= 2
+                    // HBIL: the sample's light fills the arc between the previous horizon and its own.
+                    float facing = dot(SSILVB_FetchNormal(suv), wF) < 0.0 ? 1.0 : 0.0;
+                    float lw = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(mass, 1e-6);
+                    float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
+                    gi += lw * L;
+    #if SSILVB_FEATURES >= 3
+                    spec += lw * L * SSILVB_GGX(saturate(dot(N, normalize(V + wF))), alpha);
+    #endif
+  #endif
+                    if (sgn > 0.0) hPos = tC; else hNeg = tC;
+                }
+#endif
+            }
+        }
+
+#if SSILVB_VISIBILITY == 0
+        float sliceAO = 1.0 - float(SSILVB_CountBits(mask)) / 32.0;
+        occupancy += float(SSILVB_CountBits(mask)) / 32.0;
+#else
+        float sliceAO = saturate((SSILVB_Arc(s, hPos) + SSILVB_Arc(s, hNeg)) / max(mass, 1e-6));
+        occupancy += 1.0 - sliceAO;
+#endif
+        aoSum += w * sliceAO;
+        giSum += w * gi;
+        wSum += w;
+
+#if SSILVB_FEATURES >= 1
+        // Directional ambient: 4 sub-regions, each lit from its centre direction by its unset fraction.
+        float3 amb = 0.0, open = 0.0;
+        float specNorm = 0.0;
+        [unroll] for (int k = 0; k < 4; k++)
+        {
+  #if SSILVB_VISIBILITY == 0
+            float tk = SSILVB_SectorAngle(s, (float(k) + 0.5) * 0.25, mass);
+  #else
+            float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25, mass);
+  #endif
+            float3 wk = cos(tk) * V + sin(tk) * s.ortho;
+            float3 Lk = SSILVB_AmbientRadiance(wk, P);
+  #if SSILVB_VISIBILITY == 0
+            float unset = 1.0 - float(SSILVB_CountBits(mask & (0xFFu << uint(8 * k)))) / 8.0;
+  #else
+            float u0 = SSILVB_CosineCDF(s, hNeg, mass), u1 = SSILVB_CosineCDF(s, hPos, mass);
+            float unset = saturate((min(u1, (k + 1) * 0.25) - max(u0, k * 0.25)) * 4.0);
+  #endif
+            amb += unset * Lk * 0.25;
+            open += Lk * 0.25;
+            specNorm += SSILVB_GGX(saturate(dot(N, normalize(V + wk))), alpha) * 0.25;
+        }
+        ambSum += w * amb;
+        openSum += w * open;
+  #if SSILVB_FEATURES >= 3
+        specSum += w * spec / max(specNorm, 1e-6);
+  #endif
+#endif
+    }
+
+    float rw = wSum > 0.0 ? 1.0 / wSum : 0.0;
+    r.ao = wSum > 0.0 ? aoSum * rw : 1.0;
+    r.indirect = giSum * rw;
+#if SSILVB_FEATURES >= 1
+    r.ambient = ambSum * rw;
+    r.ambientOpen = openSum * rw;
+#endif
+    r.specular = specSum * rw;
+    float n = max(float(prm.slices * prm.steps * 2), 1.0);
+    r.debug = float4(nRejected / n, nOcclusionOnly / n, nContributing / n, occupancy / max(float(prm.slices), 1.0));
+    return r;
+}
+
+#endif // SSILVB_SLICES_FXH
