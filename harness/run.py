@@ -30,6 +30,8 @@ from .preset import read_preset
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_EFFECT = REPO / "shaders" / "SSILVB.fx"
+# Like ReShade's effect search path: includes resolve against the effect's folder, then these.
+INCLUDE_DIRS = [REPO / "shaders"]
 
 
 @dataclass
@@ -80,7 +82,7 @@ def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, 
     """Preprocess, parse and compile every entry point of a technique (SPIR-V cached)."""
     t0 = time.perf_counter()
     defs = definitions if definitions is not None else fx.reshade_macros(width, height)
-    effect = fx.load_effect(effect_path, defs)
+    effect = fx.load_effect(effect_path, defs, INCLUDE_DIRS)
     modules = fx.compile_technique(effect, technique)
     return Compiled(effect, modules, defs, (time.perf_counter() - t0) * 1e3)
 

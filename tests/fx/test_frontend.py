@@ -31,9 +31,10 @@ def test_ssilvb_declarations_come_from_the_fx():
     tech = eff.technique()
     assert tech.name == "SSILVB"
     assert [p.name for p in tech.passes][:2] == ["ViewDepth", "Normals"]
-    for p in tech.passes:  # each pass is named after what it produces (entry point and render target)
+    for p in tech.passes:  # each pass is named after what it produces (entry point and render targets)
         assert p.pixel_shader == f"PS_{p.name}"
-        assert all(rt == f"SSILVB_{p.name}Tex" for rt in p.render_targets)
+        assert all(rt.startswith(f"SSILVB_{p.name}") and rt.endswith("Tex") for rt in p.render_targets)
+        assert not p.render_targets or p.render_targets[0] == f"SSILVB_{p.name}Tex"
     assert eff.textures["SSILVB_ViewDepthTex"].format == "R32F"
     assert (eff.textures["SSILVB_NormalsTex"].width, eff.textures["SSILVB_NormalsTex"].height) == (320, 180)
     assert eff.textures["SSILVB_DepthTex"].semantic == "DEPTH"
