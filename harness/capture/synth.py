@@ -65,38 +65,56 @@ def rays(width: int, height: int, fov_y_degrees: float) -> np.ndarray:
     return d
 
 
-def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit:
-    d = rays(width, height, fov_y_degrees)
-    best = np.full((height, width), np.inf)
-    normal = np.zeros((height, width, 3))
-    albedo = np.zeros((height, width, 3))
-    index = np.full((height, width), -1)
+def intersect(objects: list, origins: np.ndarray, dirs: np.ndarray):
+    """Nearest hit along rays origins + t dirs (t > 1e-6): (t, normal, object index); t = inf on a miss."""
+    shape = dirs.shape[:-1]
+    origins = np.broadcast_to(origins, dirs.shape)
+    best = np.full(shape, np.inf)
+    normal = np.zeros(dirs.shape)
+    index = np.full(shape, -1)
+    eps = 1e-6
     for k, obj in enumerate(objects):
-        if isinstance(obj, Plane):
-            n = np.asarray(obj.normal, float)
-            denom = d @ n
-            with np.errstate(divide="ignore", invalid="ignore"):
-                t = np.where(np.abs(denom) > 1e-12, obj.offset / denom, np.inf)
-            t = np.where(t > 0, t, np.inf)
-            nrm = np.broadcast_to(n, d.shape)
-        elif isinstance(obj, Box):
-            t, nrm = _box(d, np.asarray(obj.lo, float), np.asarray(obj.hi, float))
-        else:
-            c = np.asarray(obj.centre, float)
-            b = d @ c
-            a = np.einsum("hwk,hwk->hw", d, d)
-            disc = b * b - a * (c @ c - obj.radius ** 2)
-            with np.errstate(invalid="ignore"):
-                t = np.where(disc >= 0, (b - np.sqrt(np.maximum(disc, 0))) / a, np.inf)
-            t = np.where(t > 0, t, np.inf)
-            p = d * t[..., None]
-            with np.errstate(invalid="ignore"):
-                nrm = (p - c) / obj.radius
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            if isinstance(obj, Plane):
+                n = np.asarray(obj.normal, float)
+                denom = dirs @ n
+                t = np.where(np.abs(denom) > 1e-12, (obj.offset - origins @ n) / denom, np.inf)
+                nrm = np.broadcast_to(n, dirs.shape)
+            elif isinstance(obj, Box):
+                lo, hi = np.asarray(obj.lo, float), np.asarray(obj.hi, float)
+                inv = 1.0 / dirs
+                t0, t1 = (lo - origins) * inv, (hi - origins) * inv
+                tmin = np.where(np.isnan(t0), -np.inf, np.minimum(t0, t1))
+                tmax = np.where(np.isnan(t0), np.inf, np.maximum(t0, t1))
+                enter, leave = tmin.max(axis=-1), tmax.min(axis=-1)
+                axis = tmin.argmax(axis=-1)
+                t = np.where((enter <= leave) & (leave > eps), np.where(enter > eps, enter, leave), np.inf)
+                nrm = np.zeros(dirs.shape)
+                sgn = -np.sign(np.take_along_axis(dirs, axis[..., None], axis=-1))
+                np.put_along_axis(nrm, axis[..., None], sgn, axis=-1)
+            else:
+                c = np.asarray(obj.centre, float)
+                oc = c - origins
+                b = np.einsum("...k,...k->...", dirs, oc)
+                a = np.einsum("...k,...k->...", dirs, dirs)
+                disc = b * b - a * (np.einsum("...k,...k->...", oc, oc) - obj.radius ** 2)
+                root = np.sqrt(np.maximum(disc, 0))
+                t = np.where(disc >= 0, np.where((b - root) / a > eps, (b - root) / a, (b + root) / a), np.inf)
+                nrm = (origins + dirs * t[..., None] - c) / obj.radius
+        t = np.where(t > eps, t, np.inf)
         closer = t < best
         best = np.where(closer, t, best)
         normal = np.where(closer[..., None], nrm, normal)
-        albedo = np.where(closer[..., None], np.asarray(obj.albedo, float), albedo)
         index = np.where(closer, k, index)
+    return best, normal, index
+
+
+def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit:
+    d = rays(width, height, fov_y_degrees)
+    best, normal, index = intersect(objects, np.zeros(3), d)
+    albedo = np.zeros(d.shape)
+    for k, obj in enumerate(objects):
+        albedo[index == k] = obj.albedo
     # Normals face the camera (a plane seen from behind flips).
     pos = d * np.where(np.isfinite(best), best, 0)[..., None]
     flip = np.einsum("hwk,hwk->hw", normal, pos) > 0
@@ -104,21 +122,26 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
     return Hit(best, normal, albedo, pos, index)
 
 
-def _box(d: np.ndarray, lo: np.ndarray, hi: np.ndarray):
-    """Slab test from the origin: entry distance (inf on a miss) and the normal of the entry face."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / d
-        t0, t1 = lo * inv, hi * inv
-    tmin, tmax = np.minimum(t0, t1), np.maximum(t0, t1)
-    tmin = np.where(np.isnan(tmin), -np.inf, tmin)
-    tmax = np.where(np.isnan(tmax), np.inf, tmax)
-    enter, leave = tmin.max(axis=-1), tmax.min(axis=-1)
-    axis = tmin.argmax(axis=-1)
-    t = np.where((enter <= leave) & (enter > 0), enter, np.inf)
-    nrm = np.zeros(d.shape)
-    sign = -np.sign(np.take_along_axis(d, axis[..., None], axis=-1))[..., 0]
-    np.put_along_axis(nrm, axis[..., None], sign[..., None], axis=-1)
-    return t, nrm
+def ambient_occlusion(objects: list, points: np.ndarray, normals: np.ndarray, radius: float,
+                      strata: int = 16, seed: int = 1) -> np.ndarray:
+    """Reference AO: cosine-weighted visibility within `radius` at each point (M, 3), by ray casting the
+    exact scene with strata x strata stratified, jittered directions (Malley's method: uniform on the disc,
+    projected up to the hemisphere)."""
+    rng = np.random.default_rng(seed)
+    i, j = np.meshgrid(np.arange(strata), np.arange(strata), indexing="ij")
+    u1 = (i.ravel() + rng.random(strata * strata)) / strata
+    u2 = (j.ravel() + rng.random(strata * strata)) / strata
+    r, phi = np.sqrt(u1), 2 * np.pi * u2
+    local = np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(np.maximum(0, 1 - u1))], axis=-1)  # (S, 3)
+    n = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
+    helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    t2 = np.cross(n, t1)
+    dirs = (local[None, :, :1] * t1[:, None] + local[None, :, 1:2] * t2[:, None] + local[None, :, 2:] * n[:, None])
+    origins = (points + n * 1e-5)[:, None, :]
+    t, _, _ = intersect(objects, origins, dirs)
+    return (t >= radius).mean(axis=1)
 
 
 # -------------------------------------------------------------------------------------------------------------
@@ -175,6 +198,14 @@ SCENES = {
     # The inside corner of a box: floor, left wall and back wall.
     "box-corner": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.0, (0.8, 0.2, 0.2)),
                            Plane((0, 0, -1), -7.0, (0.7, 0.7, 0.7))],
+    # An open floor-like plane tilted 60 degrees from facing the camera: nothing occludes it.
+    "plane-open": lambda: [Plane(n := _unit((0, math.sin(math.radians(60)), -math.cos(math.radians(60)))),
+                                 float(np.dot(n, (0, 0, 5))))],
+    # A floor meeting a wall at a right angle: a V-groove of opening 90 degrees, seen along its crease.
+    "groove": lambda: [Plane((0, 1, 0), -1.0, (0.7, 0.7, 0.7)), Plane((1, 0, 0), -1.0, (0.7, 0.7, 0.7))],
+    # A thin pole 1 unit in front of a lit wall: light passes behind it, horizon methods draw a halo.
+    "pole": lambda: [Plane((0, 0, -1), -6.0, (0.8, 0.8, 0.8)),
+                     Box((-0.06, -3.0, 4.94), (0.06, 3.0, 5.06), (0.3, 0.3, 0.3))],
     # The demo room: a floor, a red left wall and a back wall under open sky, a sphere, a thin pole in front
     # of the back wall, a small bright sphere.
     "demo-room": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)),

@@ -83,6 +83,15 @@ SSILVB_Lighting SSILVB_Unoccluded()
     return r;
 }
 
+// Whether a sample with normal Ns shows the pixel the side the camera sees, seen along wF (pixel to sample).
+// A Lambertian surface's radiance does not depend on the direction it is seen from, so the radiance the
+// camera sees is what the pixel receives: no cosine here (the sectors carry the pixel's cosine). Only back
+// sides are rejected, softly, since normals reconstructed at creases and silhouettes lean by tens of degrees.
+float SSILVB_Facing(float3 Ns, float3 wF)
+{
+    return saturate(1.0 - 4.0 * dot(Ns, wF));
+}
+
 // GGX normal distribution (Walter et al. 2007), alpha = roughness^2.
 float SSILVB_GGX(float NdotH, float alpha)
 {
@@ -164,10 +173,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 if (newBits != 0u) // no new sector: no light can arrive through it, skip fetches and math
     #endif
                 {
-                    // A Lambertian surface's radiance does not depend on the direction it is seen from:
-                    // the sample's radiance as the camera sees it is what the pixel receives, provided the
-                    // pixel sees the same (front) side. The facing test only rejects back sides.
-                    float facing = dot(SSILVB_FetchNormal(suv), wF) < 0.0 ? 1.0 : 0.0;
+                    float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), wF);
                     float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
                     float lw = SSILVB_SectorLightWeight(s, newBits, tF, mass);
                     gi += lw * L;
@@ -193,7 +199,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 {
   #if SSILVB_VISIBILITY == 2 && SSILVB_FEATURES >= 2
                     // HBIL: the sample's light fills the arc between the previous horizon and its own.
-                    float facing = dot(SSILVB_FetchNormal(suv), wF) < 0.0 ? 1.0 : 0.0;
+                    float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), wF);
                     float lw = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(mass, 1e-6);
                     float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
                     gi += lw * L;

@@ -1,0 +1,207 @@
+"""The slice pass, denoiser and composite of SSILVB.fx, and the GTAO/HBIL baselines, on analytic scenes whose
+answers are known: open planes, a right-angle groove and a thin pole against a ray-cast reference AO, the
+normalisation of indirect light, energy bounds, skips, feature toggles and both host paths."""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from conftest import REPO, synthetic_capture
+from harness import run_effect
+from harness.capture import load_capture, synth
+
+W, H = 128, 72
+SSILVB = REPO / "shaders" / "SSILVB.fx"
+GTAO = REPO / "shaders" / "baselines" / "GTAO.fx"
+HBIL = REPO / "shaders" / "baselines" / "HBIL.fx"
+
+
+def reference_ao(scene, hit, radius=1.5, step=3, min_z=0.0):
+    """Ray-cast cosine-weighted AO within `radius` at every `step`-th pixel (256 stratified rays each)."""
+    ys, xs = np.mgrid[2:H - 2:step, 2:W - 2:step]
+    keep = np.isfinite(hit.z[ys, xs]) & (hit.z[ys, xs] > min_z)
+    ys, xs = ys[keep], xs[keep]
+    ref = synth.ambient_occlusion(synth.SCENES[scene](), hit.position[ys, xs], hit.normal[ys, xs], radius)
+    return ys, xs, ref
+
+
+def ao_of(res):
+    return res.outputs["SSILVB_DenoisedTex"][..., 3]
+
+
+@pytest.mark.parametrize("effect, defines", [
+    (SSILVB, {}), (SSILVB, {"SSILVB_SECTORS": "1"}), (SSILVB, {"SSILVB_ROUNDING": "2"}),
+    (SSILVB, {"SSILVB_BACKFACE": "1"}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "1"}), (GTAO, {}), (HBIL, {}),
+], ids=["default", "uniform-sectors", "floor-rounding", "sample-ray-backface", "thickness-model", "gtao", "hbil"])
+def test_open_planes_are_unoccluded(gpu, effect, defines):
+    """A plane under open sky has AO = 1 (within 0.01) away from the frame border, facing or tilted."""
+    for scene in ("plane-facing", "plane-open"):
+        cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
+        res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=defines,
+                         uniforms={"SSILVB_Quality": "3"})
+        ao = ao_of(res)[2:-2, 2:-2]
+        surface = np.isfinite(hit.z)[2:-2, 2:-2]
+        assert ao[surface].min() >= 0.99, f"{scene}: AO {ao[surface].min():.4f}"
+        gi = res.outputs["SSILVB_DenoisedTex"][..., :3]
+        assert np.abs(gi).max() < 1e-3  # nothing on screen to bounce from
+
+
+def test_ceil_rounding_darkens_planes_as_documented(gpu):
+    """The authors' ceil rounding ("touches a sector") takes float noise at the horizon as occlusion."""
+    cap, hit = synthetic_capture("plane-open", W, H, 60.0, "reversed")
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_ROUNDING": "1"},
+                     uniforms={"SSILVB_Quality": "3"})
+    ao = ao_of(res)[2:-2, 2:-2][np.isfinite(hit.z)[2:-2, 2:-2]]
+    assert 0.95 < ao.mean() < 0.995
+
+
+def test_groove_matches_ray_cast_reference(gpu):
+    """A right-angle groove (floor and wall), thick occluders: AO within 0.035 mean absolute error of a
+    ray-cast cosine-weighted reference at High quality; the bitmask with a thickness beyond the scene's
+    depth equals the GTAO horizons (the same integral, two representations)."""
+    cap, hit = synthetic_capture("groove", W, H, 60.0, "reversed")
+    ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
+    aos = {}
+    for name, effect, u in (("ssilvb", SSILVB, {"SSILVB_Thickness": "10"}), ("gtao", GTAO, {})):
+        res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0"},
+                         uniforms={"SSILVB_Quality": "2", **u})
+        aos[name] = ao_of(res)[ys, xs]
+        mae = np.abs(aos[name] - ref).mean()
+        assert mae < 0.035, f"{name}: MAE {mae:.4f} against the reference"
+    assert np.abs(aos["ssilvb"] - aos["gtao"]).mean() < 0.005
+
+
+def test_thin_pole_lets_light_pass_where_gtao_draws_a_halo(gpu):
+    """A 0.12-wide pole 1 unit in front of a wall: GTAO (infinite thickness) over-occludes the wall around
+    the pole; SSILVB's AO error there is at most 0.3x GTAO's (measured 0.15x at 160x90)."""
+    cap, hit = synthetic_capture("pole", W, H, 60.0, "reversed")
+    ys, xs, ref = reference_ao("pole", hit, step=2)
+    wall = hit.object[ys, xs] == 0
+    near_pole = wall & (np.abs(xs - W / 2) < 20)
+    err = {}
+    for name, effect in (("ssilvb", SSILVB), ("gtao", GTAO)):
+        res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0"},
+                         uniforms={"SSILVB_Quality": "2"})
+        ao = ao_of(res)[ys, xs]
+        err[name] = np.abs(ao - ref)[near_pole].mean()
+        if name == "gtao":
+            assert (ao - ref)[near_pole].mean() < -0.01, "GTAO's halo should be there"
+    assert err["ssilvb"] < 0.3 * err["gtao"], err
+
+
+def uniform_capture(scene, value=0.5):
+    """A scene whose every surface presents the same linear radiance `value` (sRGB-encoded in the capture)."""
+    cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
+    enc = 1.055 * value ** (1 / 2.4) - 0.055
+    cap.colour = np.full_like(cap.colour, enc, dtype=np.float32)
+    return cap, hit
+
+
+@pytest.mark.parametrize("defines", [{}, {"SSILVB_SECTORS": "1"}], ids=["cosine", "uniform"])
+def test_indirect_light_is_normalised(gpu, defines):
+    """Where every occluder presents radiance L and faces the pixel, each occluded share of the cosine-weighted
+    hemisphere brings exactly its share of L: indirect = L (1 - AO) per pixel, before denoising, and a fully
+    lit hemisphere gives L (normalised irradiance E / pi), not 2/pi L. Uniform sectors (the paper's
+    popcount times the cosine at the sample's direction) meet it only on average: one sample covering many
+    sectors takes one cosine for all of them."""
+    L = 0.5
+    cap, hit = uniform_capture("groove", L)
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines=defines,
+                     uniforms={"SSILVB_Quality": "2", "SSILVB_Thickness": "10"})
+    s = res.outputs["SSILVB_SlicesTex"][2:-2, 2:-2]  # the outermost pixels see too little to hold it
+    surface = np.isfinite(hit.z)[2:-2, 2:-2]
+    gi, ao = s[..., 0][surface], s[..., 3][surface]
+    err = np.abs(gi - L * (1 - ao))
+    if not defines:
+        assert err.max() < 2e-3
+    else:
+        assert err.mean() < 0.02
+    assert (1 - ao).max() > 0.3  # the groove does occlude: the test is not vacuous
+    # Against the ray-cast reference: the bounce from the groove's walls is L times the occluded fraction.
+    ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
+    denoised = res.outputs["SSILVB_DenoisedTex"][..., 0][ys, xs]
+    assert np.abs(denoised - L * (1 - ref)).mean() < 0.035 * L / 0.5
+
+
+def test_energy_bound(gpu):
+    """Indirect light never exceeds what a fully visible hemisphere of the brightest input colour gives."""
+    rng = np.random.default_rng(3)
+    for scene in ("demo-room", "groove", "box-corner"):
+        cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
+        cap.colour = rng.random(cap.colour.shape).astype(np.float32)  # any colours, bright specks included
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "3"},
+                         uniforms={"SSILVB_Quality": "3", "SSILVB_Thickness": "10"})
+        lmax = ((cap.colour.max() + 0.055) / 1.055) ** 2.4
+        for tex in ("SSILVB_SlicesTex", "SSILVB_DenoisedTex"):
+            gi = res.outputs[tex][..., :3]
+            assert np.isfinite(gi).all() and gi.min() >= 0.0
+            assert gi.max() <= lmax * 1.001, f"{scene} {tex}: {gi.max():.4f} > {lmax:.4f}"
+        ao = res.outputs["SSILVB_DenoisedTex"][..., 3]
+        assert ao.min() >= 0.0 and ao.max() <= 1.0 + 1e-3
+
+
+@pytest.mark.parametrize("skip, tolerance", [
+    ("SSILVB_SKIP_NONEW", 0.0), ("SSILVB_SKIP_FULLMASK", 0.0), ("SSILVB_SKIP_SKY", 0.0),
+    ("SSILVB_SKIP_TINY", 1e-3),
+])
+def test_skips_do_not_change_the_image(gpu, skip, tolerance):
+    """Each skip on versus off: identical outputs (or within the stated tolerance)."""
+    cap = load_capture(REPO / "captures" / "demo-room")
+    outs = []
+    for value in ("1", "0"):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={skip: value},
+                         uniforms={"SSILVB_Quality": "2"})
+        outs.append(res.outputs)
+    for name in ("SSILVB_DenoisedTex", "SSILVB_DenoisedAmbientTex", "final"):
+        diff = np.abs(outs[0][name] - outs[1][name]).max()
+        assert diff <= tolerance, f"{skip}: {name} differs by {diff}"
+
+
+def test_every_feature_toggle_and_preset_runs(gpu):
+    """All feature levels, full and half resolution, every quality preset: compile, run, finite outputs."""
+    cap, _ = synthetic_capture("demo-room", 64, 36, 60.0, "reversed")
+    for features, half in itertools.product(("0", "1", "2", "3"), ("0", "1")):
+        for quality in ("0", "1", "2", "3", "4"):
+            res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
+                             defines={"SSILVB_FEATURES": features, "SSILVB_HALF_RES": half},
+                             uniforms={"SSILVB_Quality": quality})
+            for name, data in res.outputs.items():
+                assert np.isfinite(data).all(), f"features {features} half {half} quality {quality}: {name}"
+            ao = res.outputs["SSILVB_DenoisedTex"][..., 3]
+            assert 0.0 <= ao.min() and ao.max() <= 1.001
+
+
+def test_half_resolution_tracks_full_resolution(gpu):
+    cap, hit = synthetic_capture("groove", W, H, 60.0, "reversed")
+    ao = {}
+    for half in ("0", "1"):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_HALF_RES": half},
+                         uniforms={"SSILVB_Quality": "2"})
+        assert res.outputs["SSILVB_SlicesTex"].shape[:2] == ((H, W) if half == "0" else (H // 2, W // 2))
+        ao[half] = ao_of(res)
+    surface = np.isfinite(hit.z)
+    assert np.abs(ao["0"] - ao["1"])[surface].mean() < 0.03
+
+
+def test_modern_and_vkbasalt_host_paths_are_identical(gpu):
+    """ReShade 5+ macros (native countbits) and vkBasalt's (no BUFFER_COLOR_BIT_DEPTH: the shims) give
+    bit-identical outputs."""
+    for folder in sorted((REPO / "captures").glob("*/capture.json")):
+        cap = load_capture(folder.parent)
+        outs = [run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, modern_host=m,
+                           defines={"SSILVB_FEATURES": "3", "SSILVB_DEBUG": "1"}).outputs for m in (True, False)]
+        for name in outs[0]:
+            assert np.array_equal(outs[0][name], outs[1][name]), f"{folder.parent.name}: {name} differs"
+
+
+def test_sample_classes_debug(gpu):
+    cap = load_capture(REPO / "captures" / "demo-room")
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_DEBUG": "1"},
+                     uniforms={"SSILVB_DebugView": "8"})
+    d = res.outputs["SSILVB_SlicesDebugTex"]
+    assert (d[..., :3].sum(axis=-1) <= 1.0 + 2 / 255).all()
+    assert d[..., 0].max() > 0.1 and d[..., 2].max() > 0.05  # rejected and contributing samples exist
+    final = res.outputs["final"]
+    assert np.allclose(final[..., 1], final[..., 2], atol=1e-3)  # cyan/red palette: G == B
