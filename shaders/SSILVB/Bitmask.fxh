@@ -26,12 +26,6 @@
   #define SSILVB_ROUNDING 0
 #endif
 
-// Cosine-weighted measure of the slice's half circle.
-float SSILVB_SliceMass(SSILVB_Slice s)
-{
-    return s.cosN + s.n * s.sinN;
-}
-
 // Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that
 // the mass between two angles a, b on the same side of the view vector is |Arc(a) - Arc(b)|.
 float SSILVB_Arc(SSILVB_Slice s, float t)
@@ -40,21 +34,26 @@ float SSILVB_Arc(SSILVB_Slice s, float t)
 }
 
 // The slice's cumulative cosine-weighted distribution at angle t, in [0, 1].
-float SSILVB_CosineCDF(SSILVB_Slice s, float t, float mass)
+float SSILVB_CosineCDF(SSILVB_Slice s, float t)
 {
     t = clamp(t, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
     // The piece [n - pi/2, 0] has mass Arc(n - pi/2); beyond 0 add Arc(t), before it subtract Arc(t).
-    float below = SSILVB_Arc(s, s.n - SSILVB_HALF_PI);
-    return saturate((t <= 0.0 ? below - SSILVB_Arc(s, t) : below + SSILVB_Arc(s, t)) / max(mass, 1e-6));
+    return saturate((t <= 0.0 ? s.below - SSILVB_Arc(s, t) : s.below + SSILVB_Arc(s, t)) / max(s.mass, 1e-6));
 }
 
-// Sector coordinate in [0, 1] of slice angle t (0 at the -ortho edge of the half circle, 1 at the +ortho edge).
-float SSILVB_SectorCoord(SSILVB_Slice s, float t, float mass)
+// Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of the
+// direction with elevation cosine c = cos(t - n) on side `side`. The cosine distribution is evaluated from
+// c without another trigonometric call: cos(2t - n) = (2c^2 - 1) cos n - 2 c sin(t - n) sin n.
+float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
 {
+    c = saturate(c); // below the tangent plane is the edge of the half circle
+    float t = s.n + side * SSILVB_FastAcos(c);
 #if SSILVB_SECTORS == 0
-    return SSILVB_CosineCDF(s, t, mass);
+    float sinTN = side * sqrt(1.0 - c * c);
+    float cos2 = (2.0 * c * c - 1.0) * s.cosN - 2.0 * c * sinTN * s.sinN;
+    float arc = 0.25 * (-cos2 + s.cosN + 2.0 * t * s.sinN);
+    return saturate((t <= 0.0 ? s.below - arc : s.below + arc) / max(s.mass, 1e-6));
 #else
-    t = clamp(t, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
     return saturate((t - s.n + SSILVB_HALF_PI) / SSILVB_PI);
 #endif
 }
@@ -79,35 +78,37 @@ uint SSILVB_SectorMask(float u0, float u1)
 }
 
 // Slice angle at cosine-distribution coordinate u (inverse of SSILVB_CosineCDF), by bisection: used once
-// per slice and sub-region to find the sub-region's centre direction.
-float SSILVB_CosineAngle(SSILVB_Slice s, float u, float mass)
+// per slice and sub-region to find the sub-region's centre direction. Six steps leave pi / 64 of error,
+// plenty for an ambient lookup direction.
+float SSILVB_CosineAngle(SSILVB_Slice s, float u)
 {
     float lo = s.n - SSILVB_HALF_PI, hi = s.n + SSILVB_HALF_PI;
-    [unroll] for (int i = 0; i < 10; i++)
+    [unroll] for (int i = 0; i < 6; i++)
     {
         float mid = 0.5 * (lo + hi);
-        if (SSILVB_CosineCDF(s, mid, mass) < u) lo = mid; else hi = mid;
+        if (SSILVB_CosineCDF(s, mid) < u) lo = mid; else hi = mid;
     }
     return 0.5 * (lo + hi);
 }
 
 // Slice angle at sector coordinate u (inverse of SSILVB_SectorCoord).
-float SSILVB_SectorAngle(SSILVB_Slice s, float u, float mass)
+float SSILVB_SectorAngle(SSILVB_Slice s, float u)
 {
 #if SSILVB_SECTORS == 0
-    return SSILVB_CosineAngle(s, u, mass);
+    return SSILVB_CosineAngle(s, u);
 #else
     return s.n - SSILVB_HALF_PI + u * SSILVB_PI;
 #endif
 }
 
-// Weight of light arriving through `bits` newly occluded sectors at slice angle t (see the header comment).
-float SSILVB_SectorLightWeight(SSILVB_Slice s, uint bits, float t, float mass)
+// Weight of light arriving through `bits` newly occluded sectors from the direction at slice angle t with
+// elevation cosine c = cos(t - n) (see the header comment).
+float SSILVB_SectorLightWeight(SSILVB_Slice s, uint bits, float t, float c)
 {
 #if SSILVB_SECTORS == 0
     return float(SSILVB_CountBits(bits)) / 32.0;
 #else
-    return float(SSILVB_CountBits(bits)) / 32.0 * SSILVB_PI * saturate(cos(t - s.n)) * abs(sin(t)) / max(mass, 1e-6);
+    return float(SSILVB_CountBits(bits)) / 32.0 * SSILVB_PI * saturate(c) * abs(sin(t)) / max(s.mass, 1e-6);
 #endif
 }
 

@@ -34,7 +34,18 @@ struct SSILVB_Slice
     float cosN;
     float sinN;
     float projLen;    // length of the normal projected into the slice plane
+    float mass;       // cosine-weighted measure of the half circle [n - pi/2, n + pi/2]: cos n + n sin n
+    float below;      // the part of it on the -ortho side of the view vector, [n - pi/2, 0]
 };
+
+// acos with |error| < 6.8e-5 rad (Abramowitz and Stegun, Handbook of Mathematical Functions, 4.4.45): a
+// hundredth of a 32-sector bitmask's sector, and cheaper than the library acos on every host.
+float SSILVB_FastAcos(float x)
+{
+    float a = abs(x);
+    float r = (((-0.0187293 * a + 0.0742610) * a - 0.2121144) * a + 1.5707288) * sqrt(1.0 - a);
+    return x >= 0.0 ? r : SSILVB_PI - r;
+}
 
 // Slice `phi` (radians, screen space) at a pixel with view vector V (unit, pixel to eye) and normal N.
 // The construction follows GTAO (Jimenez et al. 2016, "Practical Realtime Strategies for Accurate Indirect
@@ -51,19 +62,27 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     float3 projN = N - axis * dot(N, axis);
     s.projLen = length(projN);
     s.cosN = saturate(dot(projN, V) / max(s.projLen, 1e-20));
-    s.n = (dot(s.ortho, projN) < 0.0 ? -1.0 : 1.0) * acos(s.cosN);
+    s.n = (dot(s.ortho, projN) < 0.0 ? -1.0 : 1.0) * SSILVB_FastAcos(s.cosN);
     s.sinN = sin(s.n);
+    s.mass = s.cosN + s.n * s.sinN;
+    s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
     return s;
 }
 
-// Slice angle (0 along V, > 0 towards ortho) of a sample direction `w` (unit) on slice side `side` (+1 or -1),
-// taken from its elevation above the pixel's tangent plane: a direction in the slice at angle t has
-// dot(w, N) = projLen cos(t - n). Samples sit at texel centres, slightly off the slice plane; measuring them
-// by elevation keeps every sample of a plane exactly on its horizon, where acos(dot(w, V)) would lift
+// A sample direction `w` (unit) on slice side `side` (+1 or -1) is measured by its elevation above the
+// pixel's tangent plane: a direction in the slice at angle t has dot(w, N) = projLen cos(t - n), so
+// SSILVB_Elevation gives cos(t - n). Samples sit at texel centres, slightly off the slice plane; measuring
+// them by elevation keeps every sample of a plane exactly on its horizon, where acos(dot(w, V)) would lift
 // in-plane samples above it (false occlusion on every tilted plane).
-float SSILVB_SliceAngle(SSILVB_Slice s, float3 N, float3 w, float side)
+float SSILVB_Elevation(SSILVB_Slice s, float3 N, float3 w)
 {
-    return s.n + side * acos(clamp(dot(w, N) / max(s.projLen, 1e-6), -1.0, 1.0));
+    return clamp(dot(w, N) / max(s.projLen, 1e-6), -1.0, 1.0);
+}
+
+// Slice angle (0 along V, > 0 towards ortho) of a direction with elevation cosine c on side `side`.
+float SSILVB_SliceAngle(SSILVB_Slice s, float c, float side)
+{
+    return s.n + side * SSILVB_FastAcos(c);
 }
 
 // Distance in pixels of step j (0-based) of `steps` along a slice of `radiusPx` pixels. Power-law

@@ -121,8 +121,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     {
         float phi = (float(i) + noise.x) * SSILVB_PI / float(prm.slices);
         SSILVB_Slice s = SSILVB_MakeSlice(phi, V, N, prm.pixelSize);
-        float mass = SSILVB_SliceMass(s);
-        float w = s.projLen * mass;
+        float w = s.projLen * s.mass;
         float3 gi = 0.0, spec = 0.0;
 #if SSILVB_VISIBILITY == 0
         uint mask = 0u;
@@ -151,7 +150,11 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 if (!(d2 <= R2) || d2 < 1e-12)
                     continue; // outside the search sphere (sky included), or the pixel itself
                 float3 wF = delta * rsqrt(d2);
-                float tF = SSILVB_SliceAngle(s, N, wF, sgn);
+                float cF = SSILVB_Elevation(s, N, wF);
+#if SSILVB_VISIBILITY != 0 || SSILVB_BACKFACE == 0
+                if (cF <= 0.0)
+                    continue; // below the tangent plane, and its back face lower still: it cannot occlude
+#endif
 #if SSILVB_VISIBILITY == 0
   #if SSILVB_THICKNESS_MODEL == 0
                 float thickness = prm.thickness;
@@ -163,10 +166,9 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
   #else
                 float3 back = Ps + Ps * (thickness * rsqrt(dot(Ps, Ps))); // along the sample's own view ray
   #endif
-                float3 wB = normalize(back - P);
-                float tB = SSILVB_SliceAngle(s, N, wB, sgn);
-                uint bits = SSILVB_SectorMask(SSILVB_SectorCoord(s, min(tF, tB), mass),
-                                              SSILVB_SectorCoord(s, max(tF, tB), mass));
+                float cB = SSILVB_Elevation(s, N, normalize(back - P));
+                float uF = SSILVB_SectorCoord(s, cF, sgn), uB = SSILVB_SectorCoord(s, cB, sgn);
+                uint bits = SSILVB_SectorMask(min(uF, uB), max(uF, uB));
                 uint newBits = bits & ~mask;
   #if SSILVB_FEATURES >= 2
     #if SSILVB_SKIP_NONEW
@@ -175,7 +177,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 {
                     float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), wF);
                     float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
-                    float lw = SSILVB_SectorLightWeight(s, newBits, tF, mass);
+                    float lw = SSILVB_SectorLightWeight(s, newBits, SSILVB_SliceAngle(s, cF, sgn), cF);
                     gi += lw * L;
     #if SSILVB_FEATURES >= 3
                     float3 H = normalize(V + wF);
@@ -192,7 +194,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
   #endif
 #else
                 // Horizon methods: a sample counts only when it raises the horizon on its side.
-                float tC = clamp(tF, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
+                float tC = SSILVB_SliceAngle(s, max(cF, 0.0), sgn); // within the half circle
                 float old = sgn > 0.0 ? hPos : hNeg;
                 bool raises = sgn > 0.0 ? tC < hPos : tC > hNeg;
                 if (raises)
@@ -200,7 +202,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
   #if SSILVB_VISIBILITY == 2 && SSILVB_FEATURES >= 2
                     // HBIL: the sample's light fills the arc between the previous horizon and its own.
                     float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), wF);
-                    float lw = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(mass, 1e-6);
+                    float lw = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(s.mass, 1e-6);
                     float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
                     gi += lw * L;
     #if SSILVB_FEATURES >= 3
@@ -217,7 +219,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         float sliceAO = 1.0 - float(SSILVB_CountBits(mask)) / 32.0;
         occupancy += float(SSILVB_CountBits(mask)) / 32.0;
 #else
-        float sliceAO = saturate((SSILVB_Arc(s, hPos) + SSILVB_Arc(s, hNeg)) / max(mass, 1e-6));
+        float sliceAO = saturate((SSILVB_Arc(s, hPos) + SSILVB_Arc(s, hNeg)) / max(s.mass, 1e-6));
         occupancy += 1.0 - sliceAO;
 #endif
         aoSum += w * sliceAO;
@@ -231,16 +233,16 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         [unroll] for (int k = 0; k < 4; k++)
         {
   #if SSILVB_VISIBILITY == 0
-            float tk = SSILVB_SectorAngle(s, (float(k) + 0.5) * 0.25, mass);
+            float tk = SSILVB_SectorAngle(s, (float(k) + 0.5) * 0.25);
   #else
-            float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25, mass);
+            float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25);
   #endif
             float3 wk = cos(tk) * V + sin(tk) * s.ortho;
             float3 Lk = SSILVB_AmbientRadiance(wk, P);
   #if SSILVB_VISIBILITY == 0
             float unset = 1.0 - float(SSILVB_CountBits(mask & (0xFFu << uint(8 * k)))) / 8.0;
   #else
-            float u0 = SSILVB_CosineCDF(s, hNeg, mass), u1 = SSILVB_CosineCDF(s, hPos, mass);
+            float u0 = SSILVB_CosineCDF(s, hNeg), u1 = SSILVB_CosineCDF(s, hPos);
             float unset = saturate((min(u1, (k + 1) * 0.25) - max(u0, k * 0.25)) * 4.0);
   #endif
             amb += unset * Lk * 0.25;
