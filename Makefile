@@ -33,11 +33,14 @@ $(STAMP): pyproject.toml
 
 demo: deps
 	$(VENV)/bin/ssilvb run --out out/demo
-	$(VENV)/bin/ssilvb run --out out/demo-depth --set SSILVB_DebugView=1
-	$(VENV)/bin/ssilvb run --out out/demo-normals --set SSILVB_DebugView=2
+	@for v in 2:normals 3:ao 4:ambient 5:indirect; do \
+	  $(VENV)/bin/ssilvb run --out out/demo-$${v#*:} --set SSILVB_DebugView=$${v%%:*} --repeat 1 >/dev/null || exit 1; \
+	done
 	@for d in out/demo/*/; do n=$$(basename $$d); \
-	  $(PY) -m harness.preview out/demo/$$n-sheet.png out/demo/$$n/final.png out/demo-depth/$$n/final.png \
-	    out/demo-normals/$$n/final.png && echo "demo: out/demo/$$n-sheet.png (frame | view depth | normals)"; \
+	  $(PY) -m harness.preview out/demo/$$n-sheet.png out/demo/$$n/input.png out/demo/$$n/final.png \
+	    out/demo-ao/$$n/final.png out/demo-indirect/$$n/final.png out/demo-ambient/$$n/final.png \
+	    out/demo-normals/$$n/final.png && \
+	  echo "demo: out/demo/$$n-sheet.png (input | SSILVB | AO | indirect light | directional ambient | normals)"; \
 	done
 
 test: deps

@@ -1,5 +1,5 @@
-"""Side-by-side previews: `python -m harness.preview OUT.png A.png B.png ...` tiles images left to right
-(all the same height), for the README and the demo."""
+"""Side-by-side previews: `python -m harness.preview OUT.png A.png B.png ...` tiles images (all the same
+size) left to right, three to a row, for the README and the demo."""
 from __future__ import annotations
 
 import sys
@@ -11,7 +11,7 @@ from .errors import HarnessError
 from .run import write_image
 
 
-def tile(images: list[Path], out: Path, gap: int = 4) -> None:
+def tile(images: list[Path], out: Path, gap: int = 4, columns: int = 3) -> None:
     import OpenImageIO as oiio
     arrays = []
     for p in images:
@@ -21,12 +21,16 @@ def tile(images: list[Path], out: Path, gap: int = 4) -> None:
         a = np.asarray(inp.read_image(format="float"), np.float32)
         inp.close()
         arrays.append(a[..., :3] if a.shape[2] >= 3 else np.repeat(a[..., :1], 3, axis=2))
-    h = arrays[0].shape[0]
-    if any(a.shape[0] != h for a in arrays):
-        raise HarnessError("images to tile must have the same height")
-    pad = np.ones((h, gap, 3), np.float32)
-    row = [x for a in arrays for x in (a, pad)][:-1]
-    write_image(Path(out), np.concatenate(row, axis=1))
+    h, w = arrays[0].shape[:2]
+    if any(a.shape[:2] != (h, w) for a in arrays):
+        raise HarnessError("images to tile must have the same size")
+    arrays += [np.ones_like(arrays[0])] * (-len(arrays) % columns)
+    rows = []
+    for r in range(0, len(arrays), columns):
+        pad = np.ones((h, gap, 3), np.float32)
+        rows.append(np.concatenate([x for a in arrays[r:r + columns] for x in (a, pad)][:-1], axis=1))
+    vpad = np.ones((gap, rows[0].shape[1], 3), np.float32)
+    write_image(Path(out), np.concatenate([x for row in rows for x in (row, vpad)][:-1], axis=0))
 
 
 if __name__ == "__main__":

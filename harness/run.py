@@ -56,6 +56,7 @@ class RunResult:
     outputs: dict = field(repr=False)  # texture name -> (H, W, C) float32; "final" is the presented frame
     harness_ms: dict = field(default_factory=dict)  # compile, setup, upload, readback (wall clock)
     validation: list = field(default_factory=list)
+    input: np.ndarray | None = field(default=None, repr=False)  # the capture's colour, as presented
 
     @property
     def pass_ms(self) -> dict[str, float]:
@@ -185,7 +186,7 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
                 outputs["final"] = runner.read("<final>")
             harness_ms["readback"] = (time.perf_counter() - t0) * 1e3
         result = RunResult(capture.name, dev.describe(), defs, values, timings, outputs, harness_ms,
-                           list(dev.messages[n_messages:]))
+                           list(dev.messages[n_messages:]), capture.colour)
     finally:
         if own:
             dev.close()
@@ -239,9 +240,14 @@ def write_image(path: Path, data: np.ndarray) -> None:
 
 
 def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> list[Path]:
-    """`final.exr`, `final.png`, one EXR per render target (named after the texture), and `run.json`."""
+    """`final.exr`, `final.png`, one EXR per render target (named after the texture), `input.png` (the
+    capture's colour, to put next to the output), and `run.json`."""
     folder = Path(folder)
     written = []
+    if result.input is not None:
+        p = folder / "input.png"
+        write_image(p, result.input)
+        written.append(p)
     for name, data in result.outputs.items():
         p = folder / f"{name}.exr"
         write_image(p, data)
