@@ -60,6 +60,33 @@ def cmd_compile(a) -> int:
     return 0
 
 
+def cmd_bench(a) -> int:
+    import json
+    from . import bench
+    from .capture import find_captures, load_capture
+    from .run import REPO, _atomic
+    folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
+    caps = [load_capture(f) for f in folders]
+    caps = [c for c in caps if c.references]
+    if not caps:
+        raise HarnessError("no capture with references to bench against")
+    configs = bench.resolve(a.configs)
+    if not a.configs:
+        print(f"bench: default configurations: {', '.join(c.name for c in configs)}")
+    records = bench.run_bench(caps, configs, a.repeat, a.device)
+    print()
+    print(bench.markdown(records))
+    if a.json:
+        _atomic(Path(a.json), lambda tmp: Path(tmp).write_text(json.dumps(records, indent=1) + "\n"))
+    if a.markdown:
+        _atomic(Path(a.markdown), lambda tmp: Path(tmp).write_text(bench.markdown(records) + "\n"))
+    if a.plot:
+        _atomic(Path(a.plot), lambda tmp: bench.pareto_plot(records, tmp))
+    if a.roofline:
+        _atomic(Path(a.roofline), lambda tmp: bench.roofline_plot(records, tmp))
+    return 0
+
+
 def cmd_info(a) -> int:
     from .fx.preprocess import glslang_path
     from .gpu import list_devices, validation_available
@@ -95,6 +122,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
     c.add_argument("--technique")
     c.set_defaults(func=cmd_compile)
+
+    b = sub.add_parser("bench", help="run time against error for configurations over captures with references")
+    b.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/ with references)")
+    b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
+    b.add_argument("--repeat", type=int, default=5, help="timed runs per configuration after one warm-up")
+    b.add_argument("--json", help="write the records as JSON")
+    b.add_argument("--markdown", help="write the tables as Markdown")
+    b.add_argument("--plot", help="write the Pareto plot (PNG)")
+    b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
+    b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    b.set_defaults(func=cmd_bench)
 
     i = sub.add_parser("info", help="Vulkan devices, driver and API versions, glslang version")
     i.set_defaults(func=cmd_info)

@@ -143,8 +143,9 @@ def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: 
     if capture is not None:
         for name, u in effect.uniforms.items():
             key = u.annotations.get("capture")
-            if isinstance(key, str) and key in capture.camera:
-                out[name] = [capture.camera[key]] * u.size
+            meta = capture.values()
+            if isinstance(key, str) and key in meta:
+                out[name] = [meta[key]] * u.size
     for name, text in values.items():
         apply(name, text, "--set")
     return out

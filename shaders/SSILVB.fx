@@ -119,6 +119,7 @@ uniform float SSILVB_Radius <
     ui_tooltip = "How far from a pixel occluders and light sources are searched, in view-space units\n"
                  "(metres when the camera settings are right). Larger radii cost more bandwidth.";
     ui_category = "Sampling";
+    capture = "ao_radius";
 > = 1.5;
 
 uniform float SSILVB_Thickness <
@@ -220,7 +221,10 @@ texture SSILVB_SlicesAmbientTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_
 texture SSILVB_DenoisedTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 texture SSILVB_DenoisedAmbientTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 #if SSILVB_DEBUG
+// Sample classes (rejected, occlusion only, contributing, mask occupancy) and what each skip skipped (sky
+// pixel, tiny-radius pixel, samples after a full mask, samples off screen), for the debug views and the bench.
 texture SSILVB_SlicesDebugTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+texture SSILVB_SlicesSkipsTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
 #endif
 
 sampler sSSILVB_ColorTex { Texture = SSILVB_ColorTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
@@ -331,7 +335,7 @@ float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float4 slices : SV_Target0,
                out float4 ambient : SV_Target1
 #if SSILVB_DEBUG
-               , out float4 debug : SV_Target2
+               , out float4 debug : SV_Target2, out float4 skips : SV_Target3
 #endif
                )
 {
@@ -339,8 +343,9 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
     float2 uv = SSILVB_PixelUV(p);
     float z = SSILVB_FetchViewZ(uv, 0.0);
     SSILVB_Lighting L = SSILVB_Unoccluded();
+    bool sky = SSILVB_IsSky(z, SSILVB_NearPlane);
 #if SSILVB_SKIP_SKY
-    if (!SSILVB_IsSky(z, SSILVB_NearPlane))
+    if (!sky)
 #endif
     {
         SSILVB_Params prm;
@@ -366,6 +371,10 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
 #endif
 #if SSILVB_DEBUG
     debug = L.debug;
+    skips = L.skips;
+  #if SSILVB_SKIP_SKY
+    skips.x = sky ? 1.0 : 0.0;
+  #endif
 #endif
 }
 
@@ -478,7 +487,7 @@ technique SSILVB_TECHNIQUE <
         VertexShader = SSILVB_VS; PixelShader = PS_Slices;
         RenderTarget0 = SSILVB_SlicesTex; RenderTarget1 = SSILVB_SlicesAmbientTex;
 #if SSILVB_DEBUG
-        RenderTarget2 = SSILVB_SlicesDebugTex;
+        RenderTarget2 = SSILVB_SlicesDebugTex; RenderTarget3 = SSILVB_SlicesSkipsTex;
 #endif
     }
     pass Denoised

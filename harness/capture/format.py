@@ -38,6 +38,8 @@ RESHADE_DEPTH_KEYS = {
 # Camera metadata: what a game does not tell ReShade. Effects bind uniforms to these keys with the
 # annotation `capture = "<key>"`.
 CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6, 1e12)}
+# References a capture may carry: one float channel each, -1 where there is none (sky, unsampled pixels).
+REFERENCE_KINDS = {"ao": "AO"}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 
@@ -53,10 +55,20 @@ class Capture:
     colour: np.ndarray = field(repr=False)  # (H, W, 3) float32
     depth: np.ndarray = field(repr=False)   # (H, W) float32, raw
     description: str = ""
+    references: dict = field(default_factory=dict, repr=False)  # name -> (H, W) float32; -1 = no reference
+    reference_info: dict = field(default_factory=dict)          # name -> metadata (radius, rays, ...)
 
     def definitions(self) -> dict[str, str]:
         """The capture's ReShade depth settings as preprocessor definitions."""
         return {k: _macro(v) for k, v in self.reshade_depth.items()}
+
+    def values(self) -> dict:
+        """Metadata an effect may bind uniforms to with `capture = "<key>"`: the camera keys, and
+        `ao_radius` (the radius the AO reference was rendered with) when there is one."""
+        out = dict(self.camera)
+        if "ao" in self.reference_info:
+            out["ao_radius"] = self.reference_info["ao"]["radius"]
+        return out
 
 
 def _macro(v) -> str:
@@ -132,6 +144,17 @@ def _check_metadata(meta) -> list[str]:
         f = sec.get("file", default)
         if not isinstance(f, str) or not _NAME.match(f) or "/" in f or "\\" in f:
             p.append(f"{key}.file must be a plain file name inside the capture folder (got {f!r})")
+    refs = meta.get("references", {})
+    if not isinstance(refs, dict):
+        p.append("'references' must be an object")
+    else:
+        for name, ref in refs.items():
+            if name not in REFERENCE_KINDS:
+                p.append(f"references.{name} is not a known reference ({', '.join(REFERENCE_KINDS)})")
+            elif not isinstance(ref, dict) or not isinstance(ref.get("file"), str) or not _NAME.match(ref["file"]):
+                p.append(f"references.{name}.file must be a plain file name inside the capture folder")
+            elif name == "ao" and not _number_in(ref.get("radius"), 1e-6, 1e6):
+                p.append("references.ao.radius must be a positive number")
     enc = meta.get("colour", {}).get("encoding") if isinstance(meta.get("colour"), dict) else None
     if enc not in COLOUR_ENCODINGS:
         p.append(f"colour.encoding must be one of {', '.join(COLOUR_ENCODINGS)}")
@@ -192,8 +215,15 @@ def load_capture(folder: str | Path) -> Capture:
         raise CaptureError(f"{folder / meta['colour'].get('file', 'colour.exr')}: holds NaN or infinite values")
     if not np.isfinite(depth).all():
         raise CaptureError(f"{folder / meta['depth'].get('file', 'depth.exr')}: holds NaN or infinite values")
+    refs, info = {}, {}
+    for name, ref in meta.get("references", {}).items():
+        path = folder / ref["file"]
+        data = _read_exr(path, [[REFERENCE_KINDS[name]]], w, h)[..., 0]
+        if not np.isfinite(data).all():
+            raise CaptureError(f"{path}: holds NaN or infinite values (use -1 for 'no reference')")
+        refs[name], info[name] = data, {k: v for k, v in ref.items() if k != "file"}
     return Capture(folder.name, folder, w, h, dict(meta["camera"]), dict(meta.get("reshade_depth", {})),
-                   meta["colour"]["encoding"], colour, depth, str(meta.get("description", "")))
+                   meta["colour"]["encoding"], colour, depth, str(meta.get("description", "")), refs, info)
 
 
 def find_captures(root: str | Path) -> list[Path]:
@@ -207,7 +237,8 @@ def find_captures(root: str | Path) -> list[Path]:
 
 def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, camera: dict,
                   reshade_depth: dict, colour_encoding: str = "srgb", description: str = "",
-                  overwrite: bool = False) -> Path:
+                  overwrite: bool = False, references: dict | None = None) -> Path:
+    """`references`: name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
     """Write a capture atomically: into a temporary sibling folder, then renamed into place."""
     import OpenEXR
     folder = Path(folder)
@@ -219,6 +250,10 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
     meta = {"format": FORMAT_NAME, "version": FORMAT_VERSION, "width": w, "height": h,
             "description": description, "camera": camera, "reshade_depth": reshade_depth,
             "colour": {"file": "colour.exr", "encoding": colour_encoding}, "depth": {"file": "depth.exr"}}
+    references = references or {}
+    if references:
+        meta["references"] = {name: {"file": f"reference_{name}.exr", **info}
+                              for name, (_, info) in references.items()}
     problems = _check_metadata(meta)
     if colour.shape[:2] != (h, w):
         problems.append(f"colour is {colour.shape[1]}x{colour.shape[0]}, depth is {w}x{h}")
@@ -232,6 +267,9 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
         OpenEXR.File(hdr, {"R": c16[..., 0].copy(), "G": c16[..., 1].copy(), "B": c16[..., 2].copy()}).write(
             str(tmp / "colour.exr"))
         OpenEXR.File(hdr, {"Z": depth.copy()}).write(str(tmp / "depth.exr"))
+        for name, (data, _) in references.items():
+            OpenEXR.File(hdr, {REFERENCE_KINDS[name]: np.asarray(data, np.float32).copy()}).write(
+                str(tmp / f"reference_{name}.exr"))
         (tmp / "capture.json").write_text(json.dumps(meta, indent=2) + "\n")
         os.chmod(tmp, 0o755)
         if folder.exists():

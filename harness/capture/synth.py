@@ -11,11 +11,12 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ..errors import CaptureError
-from .format import write_capture
+from .format import Capture, write_capture
 
 CONVENTIONS = ("standard", "reversed", "reversed-infinite", "logarithmic", "upside-down")
 
@@ -240,6 +241,33 @@ def make(scene: str, width: int, height: int, fov_y_degrees: float = 60.0, conve
     return shade(hit), raw, camera, settings, hit
 
 
+def reference_ao(scene: str, hit: Hit, radius: float, strata: int = 16, stride: int = 1,
+                 chunk: int = 4096) -> np.ndarray:
+    """Ray-cast AO reference at every `stride`-th pixel (-1 elsewhere and on sky), strata^2 rays each."""
+    out = np.full(hit.z.shape, -1.0, np.float32)
+    ys, xs = np.mgrid[0:hit.z.shape[0]:stride, 0:hit.z.shape[1]:stride]
+    keep = np.isfinite(hit.z[ys, xs])
+    ys, xs = ys[keep], xs[keep]
+    objects = SCENES[scene]()
+    for i in range(0, len(ys), chunk):
+        y, x = ys[i:i + chunk], xs[i:i + chunk]
+        out[y, x] = ambient_occlusion(objects, hit.position[y, x], hit.normal[y, x], radius, strata, seed=i)
+    return out
+
+
+def capture(scene: str, width: int, height: int, fov_y_degrees: float = 60.0, convention: str = "reversed",
+            near: float = 0.1, far: float = 100.0, ao_radius: float | None = 1.5, strata: int = 16,
+            stride: int = 1) -> Capture:
+    """An in-memory capture of an analytic scene, with its ray-cast AO reference when `ao_radius` is set."""
+    colour, raw, camera, settings, hit = make(scene, width, height, fov_y_degrees, convention, near, far)
+    refs, info = {}, {}
+    if ao_radius:
+        refs["ao"] = reference_ao(scene, hit, ao_radius, strata, stride)
+        info["ao"] = {"radius": ao_radius, "rays": strata * strata}
+    return Capture(scene, Path(f"<scene {scene}>"), width, height, camera, settings, "srgb", colour, raw,
+                   f"analytic scene '{scene}'", refs, info)
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description="Write an analytic capture.")
     ap.add_argument("out", help="capture folder to write")
@@ -247,12 +275,16 @@ def main(argv=None) -> None:
     ap.add_argument("--size", default="320x180")
     ap.add_argument("--fov", type=float, default=60.0)
     ap.add_argument("--convention", default="reversed", choices=CONVENTIONS)
+    ap.add_argument("--ao-radius", type=float, default=1.5, help="radius of the AO reference (0: none)")
+    ap.add_argument("--strata", type=int, default=16, help="AO reference rays per pixel: strata^2")
     ap.add_argument("--overwrite", action="store_true")
     a = ap.parse_args(argv)
     w, h = (int(x) for x in a.size.lower().split("x"))
-    colour, raw, camera, settings, _ = make(a.scene, w, h, a.fov, a.convention)
-    write_capture(a.out, colour, raw, camera, settings, "srgb",
-                  f"analytic scene '{a.scene}', {a.convention} depth (harness.capture.synth)", a.overwrite)
+    cap = capture(a.scene, w, h, a.fov, a.convention, ao_radius=a.ao_radius or None, strata=a.strata)
+    refs = {k: (v, cap.reference_info[k]) for k, v in cap.references.items()}
+    write_capture(a.out, cap.colour, cap.depth, cap.camera, cap.reshade_depth, "srgb",
+                  f"analytic scene '{a.scene}', {a.convention} depth, AO reference by ray casting "
+                  f"(harness.capture.synth)", a.overwrite, refs)
     print(f"wrote {a.out}")
 
 

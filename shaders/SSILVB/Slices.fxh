@@ -48,6 +48,10 @@
 #ifndef SSILVB_DEPTH_MIPS
   #define SSILVB_DEPTH_MIPS 5
 #endif
+// 1: the fetch-only twin of the slice pass, for the bench's roofline (not an image).
+#ifndef SSILVB_FETCH_ONLY
+  #define SSILVB_FETCH_ONLY 0
+#endif
 
 // Samples further than 2^SSILVB_DEPTH_MIP_OFFSET pixels read coarser depth mips (XeGTAO uses 3.3).
 static const float SSILVB_DEPTH_MIP_OFFSET = 3.0;
@@ -74,12 +78,15 @@ struct SSILVB_Lighting
     float3 ambientOpen;  // the same lookups unoccluded
     float3 specular;
     float4 debug;        // rejected, occlusion-only, contributing sample fractions; mask occupancy
+    float4 skips;        // pixel skipped as sky, pixel skipped for a tiny radius; fractions of samples not
+                         // taken because the mask was full and because they fell off screen
 };
 
 SSILVB_Lighting SSILVB_Unoccluded()
 {
     SSILVB_Lighting r;
     r.ao = 1.0; r.indirect = 0.0; r.ambient = 1.0; r.ambientOpen = 1.0; r.specular = 0.0; r.debug = 0.0;
+    r.skips = 0.0;
     return r;
 }
 
@@ -107,13 +114,17 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     float radiusPx = prm.radius * prm.focalPx / P.z;
 #if SSILVB_SKIP_TINY
     if (radiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
+    {
+        r.skips.y = 1.0;
         return r;
+    }
 #endif
     float2 noise = SSILVB_Noise(pixel, prm.frame);
     float R2 = prm.radius * prm.radius;
     float wSum = 0.0, aoSum = 0.0;
     float3 giSum = 0.0, ambSum = 0.0, openSum = 0.0, specSum = 0.0;
     float nRejected = 0.0, nOcclusionOnly = 0.0, nContributing = 0.0, occupancy = 0.0;
+    float nFull = 0.0, nOff = 0.0, fetched = 0.0;
     float3 R = reflect(-V, N);
     float alpha = max(prm.roughness * prm.roughness, 0.02);
 
@@ -137,13 +148,25 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 float dist = SSILVB_StepDistance(j, prm.steps, noise.y, radiusPx, prm.power);
                 float2 suv = uv + sgn * s.dirUV * dist;
                 if (any(suv < 0.0) || any(suv > 1.0))
+                {
+                    nOff += float(prm.steps - j);
                     break; // off screen: nothing further along this side is known
+                }
                 // Coarser depth for far samples. Every sample is moved to the centre of the texel it reads
                 // (as XeGTAO rounds its offsets): a depth placed at another screen position than its own puts
                 // a grazing plane in front of itself.
                 float lod = floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, float(SSILVB_DEPTH_MIPS - 1)));
                 float2 mipSize = floor(1.0 / (prm.pixelSize * exp2(lod)));
                 suv = (floor(suv * mipSize) + 0.5) / mipSize;
+#if SSILVB_FETCH_ONLY
+                // The roofline twin: the same depth fetches (and, with indirect light, a normal and a colour
+                // fetch for every sample: an upper bound), none of the math.
+                fetched += SSILVB_FetchViewZ(suv, lod);
+  #if SSILVB_FEATURES >= 2
+                fetched += SSILVB_FetchNormal(suv).x + SSILVB_FetchRadiance(suv, lod).x;
+  #endif
+                continue;
+#endif
                 float3 Ps = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
                 float3 delta = Ps - P;
                 float d2 = dot(delta, delta);
@@ -190,7 +213,12 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 nRejected += newBits == 0u ? 1.0 : 0.0;
                 mask |= bits;
   #if SSILVB_SKIP_FULLMASK
-                if (mask == 0xFFFFFFFFu) { full = true; break; } // no later sample can change anything
+                if (mask == 0xFFFFFFFFu) // no later sample can change anything
+                {
+                    full = true;
+                    nFull += float(prm.steps - j - 1 + (side == 0 ? prm.steps : 0));
+                    break;
+                }
   #endif
 #else
                 // Horizon methods: a sample counts only when it raises the horizon on its side.
@@ -257,6 +285,10 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
 #endif
     }
 
+#if SSILVB_FETCH_ONLY
+    r.ao = frac(fetched); // keeps the fetches alive
+    return r;
+#endif
     float rw = wSum > 0.0 ? 1.0 / wSum : 0.0;
     r.ao = wSum > 0.0 ? aoSum * rw : 1.0;
     r.indirect = giSum * rw;
@@ -267,6 +299,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     r.specular = specSum * rw;
     float n = max(float(prm.slices * prm.steps * 2), 1.0);
     r.debug = float4(nRejected / n, nOcclusionOnly / n, nContributing / n, occupancy / max(float(prm.slices), 1.0));
+    r.skips = float4(0.0, 0.0, nFull / n, nOff / n);
     return r;
 }
 

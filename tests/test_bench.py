@@ -1,0 +1,59 @@
+"""The bench: its records have exactly the documented keys, errors come from the references, the skips are
+counted, and the reports are written. (No timing is asserted: times are figures, not tests.)"""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from harness import bench
+from harness.capture import synth
+from harness.cli import main
+from harness.errors import HarnessError
+from harness.run import REPO
+
+
+def test_records_tables_and_plots(tmp_path):
+    caps = [synth.capture("pole", 64, 36, strata=4), synth.capture("demo-room", 64, 36, strata=4)]
+    configs = bench.resolve(["low", "gtao-low", "ao-low", "ao-low-fetchonly", "low-noskip-sky"])
+    lines = []
+    records = bench.run_bench(caps, configs, repeat=2, device="auto", progress=lines.append)
+    assert len(records) == 10 and len(lines) == 10
+    for r in records:
+        assert tuple(r) == bench.RECORD_KEYS
+        assert tuple(r["error"]) == bench.ERROR_KEYS
+        assert r["total_ms_min"] <= r["total_ms"] <= r["total_ms_max"]
+        assert "Slices" in r["passes"]
+    by = {(r["capture"], r["config"]): r for r in records}
+    # AO error against the ray-cast reference: real numbers for images, none for the fetch-only twin.
+    assert 0 < by[("pole", "low")]["error"]["ao_mae"] < 0.1
+    assert by[("pole", "ao-low-fetchonly")]["error"]["ao_mae"] is None
+    assert by[("pole", "low")]["error"]["gi_rel_rmse"] is None  # no indirect reference in these captures
+    # The demo room has sky: the sky skip skips its share of pixels, and is off when disabled.
+    sky = by[("demo-room", "low")]["skipped"]["sky_pixels"]
+    assert sky > 0.05
+    assert by[("demo-room", "low-noskip-sky")]["skipped"]["sky_pixels"] == 0.0
+    md = bench.markdown(records)
+    assert "| gtao-low |" in md and "### demo-room" in md
+    bench.pareto_plot(records, tmp_path / "p.png")
+    bench.roofline_plot(records, tmp_path / "r.png")
+    for f in ("p.png", "r.png"):
+        assert (tmp_path / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_quality_presets_come_from_the_fx():
+    assert bench.configs.quality_presets() == {"low": 0, "medium": 1, "high": 2, "ultra": 3}
+
+
+def test_unknown_config_is_an_error():
+    with pytest.raises(HarnessError, match="unknown bench configuration 'turbo'"):
+        bench.resolve(["turbo"])
+
+
+def test_cli_writes_json(tmp_path, capsys):
+    out = tmp_path / "b.json"
+    assert main(["bench", str(REPO / "captures" / "pole"), "--configs", "low", "--repeat", "1", "--json", str(out)]) == 0
+    recs = json.loads(out.read_text())
+    assert recs[0]["config"] == "low" and np.isfinite(recs[0]["total_ms"])
+    assert "| low |" in capsys.readouterr().out
