@@ -52,7 +52,7 @@ float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
     float sinTN = side * sqrt(1.0 - c * c);
     float cos2 = (2.0 * c * c - 1.0) * s.cosN - 2.0 * c * sinTN * s.sinN;
     float arc = 0.25 * (-cos2 + s.cosN + 2.0 * t * s.sinN);
-    return saturate((t <= 0.0 ? s.below - arc : s.below + arc) / max(s.mass, 1e-6));
+    return saturate((t <= 0.0 ? s.below - arc : s.below + arc) * s.invMass);
 #else
     return saturate((t - s.n + SSILVB_HALF_PI) / SSILVB_PI);
 #endif

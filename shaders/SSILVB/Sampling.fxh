@@ -34,7 +34,9 @@ struct SSILVB_Slice
     float cosN;
     float sinN;
     float projLen;    // length of the normal projected into the slice plane
+    float invProjLen;
     float mass;       // cosine-weighted measure of the half circle [n - pi/2, n + pi/2]: cos n + n sin n
+    float invMass;
     float below;      // the part of it on the -ortho side of the view vector, [n - pi/2, 0]
 };
 
@@ -61,10 +63,12 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     float3 axis = cross(s.ortho, V);                  // unit: ortho and V are orthonormal
     float3 projN = N - axis * dot(N, axis);
     s.projLen = length(projN);
+    s.invProjLen = 1.0 / max(s.projLen, 1e-6);
     s.cosN = saturate(dot(projN, V) / max(s.projLen, 1e-20));
     s.n = (dot(s.ortho, projN) < 0.0 ? -1.0 : 1.0) * SSILVB_FastAcos(s.cosN);
     s.sinN = sin(s.n);
     s.mass = s.cosN + s.n * s.sinN;
+    s.invMass = 1.0 / max(s.mass, 1e-6);
     s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
     return s;
 }
@@ -76,7 +80,7 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
 // in-plane samples above it (false occlusion on every tilted plane).
 float SSILVB_Elevation(SSILVB_Slice s, float3 N, float3 w)
 {
-    return clamp(dot(w, N) / max(s.projLen, 1e-6), -1.0, 1.0);
+    return clamp(dot(w, N) * s.invProjLen, -1.0, 1.0);
 }
 
 // Slice angle (0 along V, > 0 towards ortho) of a direction with elevation cosine c on side `side`.

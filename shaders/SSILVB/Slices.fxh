@@ -111,6 +111,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
 {
     SSILVB_Lighting r = SSILVB_Unoccluded();
     float3 V = -P * rsqrt(dot(P, P));
+    float VdotN = dot(V, N);
     float radiusPx = prm.radius * prm.focalPx / P.z;
 #if SSILVB_SKIP_TINY
     if (radiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
@@ -172,8 +173,10 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 float d2 = dot(delta, delta);
                 if (!(d2 <= R2) || d2 < 1e-12)
                     continue; // outside the search sphere (sky included), or the pixel itself
-                float3 wF = delta * rsqrt(d2);
-                float cF = SSILVB_Elevation(s, N, wF);
+                float invD = rsqrt(d2);
+                float3 wF = delta * invD;
+                float dN = dot(delta, N);
+                float cF = clamp(dN * invD * s.invProjLen, -1.0, 1.0); // SSILVB_Elevation(s, N, wF)
 #if SSILVB_VISIBILITY != 0 || SSILVB_BACKFACE == 0
                 if (cF <= 0.0)
                     continue; // below the tangent plane, and its back face lower still: it cannot occlude
@@ -185,12 +188,15 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 float thickness = max(prm.thickness, 0.1 * Ps.z); // grows with distance (GT-VBGI's choice)
   #endif
   #if SSILVB_BACKFACE == 0
-                float3 back = Ps - V * thickness;                      // along the pixel's view vector
+                // Along the pixel's view vector: back - P = delta - V thickness, in scalars.
+                float b2 = d2 - 2.0 * thickness * dot(delta, V) + thickness * thickness;
+                float cB = clamp((dN - thickness * VdotN) * rsqrt(max(b2, 1e-20)) * s.invProjLen, -1.0, 1.0);
   #else
                 float3 back = Ps + Ps * (thickness * rsqrt(dot(Ps, Ps))); // along the sample's own view ray
-  #endif
                 float cB = SSILVB_Elevation(s, N, normalize(back - P));
-                float uF = SSILVB_SectorCoord(s, cF, sgn), uB = SSILVB_SectorCoord(s, cB, sgn);
+  #endif
+                float uF = SSILVB_SectorCoord(s, cF, sgn);
+                float uB = cB <= 0.0 ? 0.5 + 0.5 * sgn : SSILVB_SectorCoord(s, cB, sgn); // below: the edge
                 uint bits = SSILVB_SectorMask(min(uF, uB), max(uF, uB));
                 uint newBits = bits & ~mask;
   #if SSILVB_FEATURES >= 2
