@@ -44,7 +44,7 @@ VARIANTS = {
     "rounding-ceil": {"SSILVB_ROUNDING": "1"},
     "rounding-floor": {"SSILVB_ROUNDING": "2"},
     "backface-ray": {"SSILVB_BACKFACE": "1"},
-    "thickness-scaled": {"SSILVB_THICKNESS_MODEL": "1"},
+    "thickness-constant": {"SSILVB_THICKNESS_MODEL": "0"},
     "mips-1": {"SSILVB_DEPTH_MIPS": "1"},
     "fetchonly": {"SSILVB_FETCH_ONLY": "1"},
 }
@@ -72,7 +72,7 @@ def builtin() -> dict[str, Config]:
 
 
 DEFAULT_SET = ["low", "medium", "high", "ultra", "medium-half", "ao-medium", "gtao-medium", "hbil-medium",
-               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-scaled",
+               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant",
                "medium-fetchonly", "ao-medium-fetchonly", "medium-noskip-sky", "medium-noskip-fullmask",
                "medium-noskip-nonew", "medium-noskip-tiny"]
 
