@@ -182,9 +182,8 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
             outputs = {}
             t0 = time.perf_counter()
             if read:
-                for name in runner.render_targets():
-                    outputs[name] = runner.read(name)
-                outputs["final"] = runner.read("<final>")
+                outputs = runner.read_many(runner.render_targets() + ["<final>"])
+                outputs["final"] = outputs.pop("<final>")
             harness_ms["readback"] = (time.perf_counter() - t0) * 1e3
         result = RunResult(capture.name, dev.describe(), defs, values, timings, outputs, harness_ms,
                            list(dev.messages[n_messages:]), capture.colour)

@@ -113,8 +113,8 @@ def pareto_plot(records: list[dict], path, title: str = "") -> None:
     import matplotlib.pyplot as plt
     pts = {}
     for r in records:
-        if r["error"]["ao_mae"] is None or r["config"].endswith("fetchonly"):
-            continue
+        if r["error"]["ao_mae"] is None or "-noskip-" in r["config"]:
+            continue  # twins make no image; skips switched off are measurements, not choices
         pts.setdefault(r["config"], []).append((r["total_ms"], r["error"]["ao_mae"], r["technique"]))
     names = list(pts)
     xs = np.array([np.mean([p[0] for p in pts[n]]) for n in names])

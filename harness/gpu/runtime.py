@@ -347,8 +347,8 @@ class EffectRunner:
         if depth is not None and self.depth is not None:
             z = np.asarray(depth, np.float32).reshape(self.height, self.width, 1)
             jobs.append((self.depth, encode(self.depth.fmt, z)))
-        for img, data in jobs:
-            self._transfer(img, data, upload=True)
+        if jobs:
+            self._transfer([j[0] for j in jobs], [j[1] for j in jobs])
 
     def _staging_buffer(self, size: int):
         if self._staging is None or self._staging[2] < size:
@@ -359,32 +359,40 @@ class EffectRunner:
             self._staging = (buf, mem, size)
         return self._staging
 
-    def _transfer(self, img: _Image, data: bytes | None, upload: bool) -> bytes:
-        size = img.width * img.height * img.fmt.texel_bytes
-        buf, mem, cap = self._staging_buffer(size)
+    def _transfer(self, images: list, data: list | None = None) -> list[bytes]:
+        """Copy mip 0 of several images to (data given) or from the device in one submission, through one
+        staging buffer."""
+        offsets, total = [], 0
+        for img in images:
+            offsets.append(total)
+            total += -(-img.width * img.height * img.fmt.texel_bytes // 16) * 16
+        buf, mem, _ = self._staging_buffer(total)
         d = self.dev.device
-        if upload:
-            mapped = vk.vkMapMemory(d, mem, 0, size, 0)
-            mapped[:] = data
+        if data is not None:
+            mapped = vk.vkMapMemory(d, mem, 0, total, 0)
+            for off, raw in zip(offsets, data):
+                mapped[off:off + len(raw)] = raw
             vk.vkUnmapMemory(d, mem)
         cmd = self.dev.command_buffer()
         vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
-        region = vk.VkBufferImageCopy(bufferOffset=0, bufferRowLength=0, bufferImageHeight=0,
-                                      imageSubresource=_layers(0), imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
-                                      imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
         _memory_barrier(cmd)
-        if upload:
-            vk.vkCmdCopyBufferToImage(cmd, buf, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, 1, [region])
-        else:
-            vk.vkCmdCopyImageToBuffer(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, buf, 1, [region])
+        for img, off in zip(images, offsets):
+            region = vk.VkBufferImageCopy(bufferOffset=off, bufferRowLength=0, bufferImageHeight=0,
+                                          imageSubresource=_layers(0), imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
+                                          imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
+            if data is not None:
+                vk.vkCmdCopyBufferToImage(cmd, buf, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, 1, [region])
+            else:
+                vk.vkCmdCopyImageToBuffer(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, buf, 1, [region])
         _memory_barrier(cmd, dst=vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT | vk.VK_PIPELINE_STAGE_HOST_BIT)
         vk.vkEndCommandBuffer(cmd)
         self.dev.submit_and_wait(cmd)
         vk.vkFreeCommandBuffers(d, self.dev.pool, 1, [cmd])
-        if upload:
-            return b""
-        mapped = vk.vkMapMemory(d, mem, 0, size, 0)
-        out = bytes(mapped[:size])
+        if data is not None:
+            return []
+        mapped = vk.vkMapMemory(d, mem, 0, total, 0)
+        out = [bytes(mapped[off:off + img.width * img.height * img.fmt.texel_bytes])
+               for img, off in zip(images, offsets)]
         vk.vkUnmapMemory(d, mem)
         return out
 
@@ -474,10 +482,18 @@ class EffectRunner:
 
     def read(self, name: str) -> np.ndarray:
         """Mip 0 of a texture (by its .fx name) as (H, W, C) float32; "<final>" is the presented frame."""
-        img = self.color if name == "<final>" else self.images.get(name)
-        if img is None:
-            raise GpuError(f"the effect has no texture named {name!r}")
-        return decode(img.fmt, self._transfer(img, None, upload=False), img.width, img.height)
+        return self.read_many([name])[name]
+
+    def read_many(self, names: list[str]) -> dict[str, np.ndarray]:
+        """Several textures in one transfer."""
+        imgs = []
+        for name in names:
+            img = self.color if name == "<final>" else self.images.get(name)
+            if img is None:
+                raise GpuError(f"the effect has no texture named {name!r}")
+            imgs.append(img)
+        raws = self._transfer(imgs)
+        return {n: decode(i.fmt, r, i.width, i.height) for n, i, r in zip(names, imgs, raws)}
 
     def render_targets(self) -> list[str]:
         """Textures the technique renders to, in pass order."""
