@@ -87,6 +87,19 @@ def cmd_bench(a) -> int:
     return 0
 
 
+def cmd_stress(a) -> int:
+    from . import stress
+    cases = stress.quick_cases() if a.quick else stress.full_cases()
+    if a.only:
+        cases = [c for c in cases if any(o in c.name for o in a.only)]
+    results = stress.run_stress(cases, Path(a.out), a.device)
+    failed = [r for r in results if r[1]]
+    checks = 5 * len(results)
+    print(f"stress: {len(results)} cases, {checks} invariant checks, {len(failed)} failed"
+          + (f" (reproductions under {a.out})" if failed else ""))
+    return 1 if failed else 0
+
+
 def cmd_info(a) -> int:
     from .fx.preprocess import glslang_path
     from .gpu import list_devices, validation_available
@@ -133,6 +146,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     b.set_defaults(func=cmd_bench)
+
+    st = sub.add_parser("stress", help="adversarial inputs and settings through the effect, checking invariants")
+    st.add_argument("--quick", action="store_true", help="the small set make test runs")
+    st.add_argument("--only", nargs="+", metavar="TEXT", help="only cases whose name contains one of these")
+    st.add_argument("--out", default="out/stress", help="where failing cases are written")
+    st.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    st.set_defaults(func=cmd_stress)
 
     i = sub.add_parser("info", help="Vulkan devices, driver and API versions, glslang version")
     i.set_defaults(func=cmd_info)

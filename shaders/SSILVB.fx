@@ -327,7 +327,7 @@ float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 // Radiance: the frame in linear light (mips are generated after the pass).
 float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
-    return float4(SSILVB_ToLinear(tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0)).rgb), 1.0);
+    return float4(SSILVB_ToLinear(SSILVB_Sanitize(tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0)).rgb)), 1.0);
 }
 #endif
 
@@ -419,6 +419,8 @@ void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 sl
 float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     float4 color = tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0));
+    color.rgb = SSILVB_Sanitize(color.rgb);
+    color.a = (abs(color.a) < 65504.0) ? color.a : 1.0;
     float z = SSILVB_FetchViewZ(uv, 0.0);
     float4 lit = tex2Dlod(sSSILVB_DenoisedTex, float4(uv, 0.0, 0.0));       // indirect rgb, AO
     float4 amb = tex2Dlod(sSSILVB_DenoisedAmbientTex, float4(uv, 0.0, 0.0)); // ambient ratio rgb, specular

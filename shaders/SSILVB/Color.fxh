@@ -13,6 +13,16 @@
   #define SSILVB_COLOR_LINEAR 0
 #endif
 
+// NaN and infinities (which HDR games do present) become 0, so one bad pixel cannot spread through the
+// denoiser and every sample that sees it. Written per component: NaN fails every comparison.
+float3 SSILVB_Sanitize(float3 c)
+{
+    c.r = (abs(c.r) < 65504.0) ? c.r : 0.0;
+    c.g = (abs(c.g) < 65504.0) ? c.g : 0.0;
+    c.b = (abs(c.b) < 65504.0) ? c.b : 0.0;
+    return c;
+}
+
 // IEC 61966-2-1 sRGB transfer functions.
 float3 SSILVB_ToLinear(float3 c)
 {
