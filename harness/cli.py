@@ -94,10 +94,30 @@ def cmd_stress(a) -> int:
         cases = [c for c in cases if any(o in c.name for o in a.only)]
     results = stress.run_stress(cases, Path(a.out), a.device)
     failed = [r for r in results if r[1]]
-    checks = 5 * len(results)
+    checks = stress.CHECKS["n"]
     print(f"stress: {len(results)} cases, {checks} invariant checks, {len(failed)} failed"
           + (f" (reproductions under {a.out})" if failed else ""))
     return 1 if failed else 0
+
+
+def cmd_regress(a) -> int:
+    from . import regress
+    from .capture import find_captures, load_capture
+    from .run import REPO
+    folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
+    caps = [load_capture(f) for f in folders]
+    rows = regress.regress(caps, a.effect, Path(a.goldens), a.update, Path(a.report) if a.report else None,
+                           a.device)
+    if a.update:
+        return 0
+    print(f"\n{'capture':12} {'config':8} {'texture':28} {'mean':>9} {'max':>8} {'% beyond':>9}  verdict")
+    for r in rows:
+        print(f"{r.capture:12} {r.config:8} {r.texture:28} {r.mean:9.5f} {r.worst:8.4f} {100 * r.fraction:9.2f}  "
+              f"{'ok' if r.ok else 'REGRESSED ' + r.note}")
+    bad = [r for r in rows if not r.ok]
+    print(f"regress: {len(rows)} outputs compared, {len(bad)} regressed"
+          + (f"; report in {a.report}/index.html" if a.report else ""))
+    return 1 if bad else 0
 
 
 def cmd_info(a) -> int:
@@ -153,6 +173,15 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", default="out/stress", help="where failing cases are written")
     st.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     st.set_defaults(func=cmd_stress)
+
+    g = sub.add_parser("regress", help="compare every pass's output with the stored goldens")
+    g.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/)")
+    g.add_argument("--effect", default=str(DEFAULT_EFFECT))
+    g.add_argument("--goldens", default=str(Path(DEFAULT_EFFECT).parent.parent / "tests" / "goldens"))
+    g.add_argument("--update", action="store_true", help="write the goldens (the only way they change)")
+    g.add_argument("--report", help="write an HTML report with images into this folder")
+    g.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    g.set_defaults(func=cmd_regress)
 
     i = sub.add_parser("info", help="Vulkan devices, driver and API versions, glslang version")
     i.set_defaults(func=cmd_info)

@@ -106,6 +106,9 @@ def make_capture(case: Case) -> Capture:
                    colour, raw)
 
 
+CHECKS = {"n": 0}  # invariant checks made, for the summary
+
+
 def check(case: Case, dev: Device, effect=DEFAULT_EFFECT) -> list[str]:
     """The invariants a case breaks (empty when it passes)."""
     cap = make_capture(case)
@@ -118,11 +121,13 @@ def check(case: Case, dev: Device, effect=DEFAULT_EFFECT) -> list[str]:
         except HarnessError as e:
             return [f"run failed: {e}"]
         dt = time.perf_counter() - t0
+        CHECKS["n"] += 1
         if dt > case.time_limit_s:
             problems.append(f"took {dt:.1f} s, limit {case.time_limit_s:.0f} s")
         runs.append(res.outputs)
     out = runs[0]
     for name, data in out.items():
+        CHECKS["n"] += 2
         if not np.isfinite(data).all():
             problems.append(f"{name}: {int((~np.isfinite(data)).sum())} non-finite values")
         if not np.array_equal(data, runs[1][name], equal_nan=True):
@@ -133,6 +138,7 @@ def check(case: Case, dev: Device, effect=DEFAULT_EFFECT) -> list[str]:
         d = out.get(name)
         if d is None:
             continue
+        CHECKS["n"] += 3
         ao = d[..., 3]
         if np.nanmin(ao) < 0 or np.nanmax(ao) > 1.0 + 1e-3:
             problems.append(f"{name}: AO outside [0, 1] ({np.nanmin(ao):.4f} to {np.nanmax(ao):.4f})")
