@@ -120,6 +120,15 @@ def cmd_regress(a) -> int:
     return 1 if bad else 0
 
 
+def cmd_tune(a) -> int:
+    from .bench.tune import tune
+    from .capture import load_capture
+    caps = [load_capture(Path(c)) for c in a.captures]
+    tune(caps, a.budget_ms, Path(a.out), a.configs, a.repeat, a.device, settings_only=a.settings_only)
+    print(f"tune: wrote {a.out}")
+    return 0
+
+
 def cmd_info(a) -> int:
     from .fx.preprocess import glslang_path
     from .gpu import list_devices, validation_available
@@ -166,6 +175,18 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     b.set_defaults(func=cmd_bench)
+
+    t = sub.add_parser("tune", help="write the most accurate preset that fits a time budget on these captures")
+    t.add_argument("captures", nargs="+", help="capture folders of one game")
+    t.add_argument("--budget-ms", type=float, required=True, help="total GPU milliseconds per frame allowed")
+    t.add_argument("--out", required=True, help="the ReShadePreset.ini to write")
+    t.add_argument("--configs", nargs="+", metavar="NAME", help="candidates (default: the quality presets, "
+                   "full and half resolution)")
+    t.add_argument("--repeat", type=int, default=3)
+    t.add_argument("--settings-only", action="store_true",
+                   help="write only the chosen settings (a quality preset), not the captures' depth and camera")
+    t.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    t.set_defaults(func=cmd_tune)
 
     st = sub.add_parser("stress", help="adversarial inputs and settings through the effect, checking invariants")
     st.add_argument("--quick", action="store_true", help="the small set make test runs")

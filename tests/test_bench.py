@@ -57,3 +57,22 @@ def test_cli_writes_json(tmp_path, capsys):
     recs = json.loads(out.read_text())
     assert recs[0]["config"] == "low" and np.isfinite(recs[0]["total_ms"])
     assert "| low |" in capsys.readouterr().out
+
+
+def test_tune_writes_a_preset_that_loads(tmp_path):
+    from harness.bench.tune import tune
+    from harness.preset import read_preset
+    caps = [synth.capture("pole", 48, 27, strata=4)]
+    out = tmp_path / "Game.ini"
+    lines = []
+    chosen, summary = tune(caps, 1e6, out, ["low", "high-half"], repeat=1, progress=lines.append)
+    best = min(summary, key=lambda s: s["ao_mae"])
+    assert chosen.name == best["config"].name and any("chose" in line for line in lines)
+    pr = read_preset(out)
+    assert pr.root["Techniques"][0] == "SSILVB@SSILVB.fx"
+    defs = pr.definitions("SSILVB.fx")
+    assert defs["RESHADE_DEPTH_INPUT_IS_REVERSED"] == "1"  # the capture's depth settings
+    assert pr.uniforms("SSILVB.fx")["SSILVB_FovY"][0] == "60.000000"
+    with pytest.raises(HarnessError, match="no configuration fits 0.001 ms"):
+        tune(caps, 0.001, tmp_path / "x.ini", ["low"], repeat=1, progress=lambda s: None)
+    assert not (tmp_path / "x.ini").exists()

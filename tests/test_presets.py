@@ -42,3 +42,40 @@ def test_shipped_presets_name_only_what_the_effect_declares(path):
     for name, (text, where) in values.items():
         assert name in eff.uniforms, f"{where}: {name} is not declared by SSILVB.fx"
         parse_uniform_value(eff.uniforms[name], text, where)  # raises when out of the annotated range
+
+
+REAL_LIKE = [
+    # The shape ReShade itself writes (root keys sorted, six-decimal floats, one section per effect).
+    "KeyOverlay=0,0,0,0\nPreprocessorDefinitions=RESHADE_DEPTH_INPUT_IS_REVERSED=0\n"
+    "Techniques=SSILVB@SSILVB.fx,SMAA@SMAA.fx\nTechniqueSorting=SMAA@SMAA.fx,SSILVB@SSILVB.fx\n\n"
+    "[SMAA.fx]\nEdgeDetectionThreshold=0.100000\n\n[SSILVB.fx]\nSSILVB_FovY=70.000000\nSSILVB_SkyColor=0.550000,0.650000,0.800000\n",
+    # Windows line endings, a byte-order mark, a comment, no final newline (hand-edited files).
+    "\ufeffTechniques=SSILVB@SSILVB.fx\r\n; tuned for a game\r\n\r\n[SSILVB.fx]\r\nSSILVB_Quality=2",
+]
+
+
+@pytest.mark.parametrize("text", REAL_LIKE, ids=["reshade-written", "hand-edited"])
+def test_round_trip_is_byte_exact(tmp_path, text):
+    p = tmp_path / "game.ini"
+    p.write_bytes(text.encode("utf-8"))
+    pr = read_preset(p)
+    assert pr.text() == text
+    pr.write(tmp_path / "copy.ini")
+    assert (tmp_path / "copy.ini").read_bytes() == text.encode("utf-8")
+
+
+def test_set_formats_as_reshade_does(tmp_path):
+    p = tmp_path / "g.ini"
+    p.write_text(REAL_LIKE[0])
+    pr = read_preset(p)
+    pr.set("SSILVB.fx", "SSILVB_FovY", 55.5)
+    pr.set("SSILVB.fx", "SSILVB_Quality", 3)
+    pr.set("NewEffect.fx", "Flag", True)
+    pr.set(None, "PreprocessorDefinitions", "RESHADE_DEPTH_INPUT_IS_REVERSED=1")
+    pr.write()
+    again = read_preset(p)
+    assert again.uniforms("SSILVB.fx")["SSILVB_FovY"][0] == "55.500000"
+    assert again.uniforms("SSILVB.fx")["SSILVB_Quality"][0] == "3"
+    assert again.uniforms("NewEffect.fx")["Flag"][0] == "1"
+    assert again.definitions("SSILVB.fx") == {"RESHADE_DEPTH_INPUT_IS_REVERSED": "1"}
+    assert again.text().index("[SMAA.fx]") < again.text().index("[SSILVB.fx]") < again.text().index("[NewEffect.fx]")

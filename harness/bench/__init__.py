@@ -58,7 +58,7 @@ def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
 
 
 def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, device: str = "auto",
-              progress=print) -> list[dict]:
+              progress=print, skips: bool = True) -> list[dict]:
     records = []
     rev = commit()
     with Device(device) as dev:
@@ -73,7 +73,7 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                     "device": res.device["name"], "commit": rev, "width": cap.width, "height": cap.height,
                     "passes": res.pass_ms, "total_ms": statistics.median(totals), "total_ms_min": min(totals),
                     "total_ms_max": max(totals), "error": _errors(cap, cfg, res.outputs),
-                    "skipped": _skipped(cap, cfg, dev),
+                    "skipped": _skipped(cap, cfg, dev) if skips else {},
                 }
                 records.append(rec)
                 e = rec["error"]["ao_mae"]

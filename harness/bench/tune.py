@@ -1,0 +1,73 @@
+"""`ssilvb tune`: the configuration with the lowest AO error whose time fits a budget on the given captures
+(on the current device), written as a ReShadePreset.ini with the captures' depth and camera settings."""
+from __future__ import annotations
+
+import statistics
+from pathlib import Path
+
+from .. import fx
+from ..capture import Capture
+from ..errors import HarnessError
+from ..preset import join_definitions, new_preset
+from ..run import DEFAULT_EFFECT, INCLUDE_DIRS
+from . import run_bench
+from .configs import Config, builtin
+
+CANDIDATES = ["low", "medium", "high", "ultra", "low-half", "medium-half", "high-half", "ultra-half"]
+
+
+def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[str] | None = None,
+         repeat: int = 3, device: str = "auto", progress=print, settings_only: bool = False) -> tuple[Config, list[dict]]:
+    """`settings_only`: write only the configuration (a quality preset for any game), not the captures'
+    depth and camera settings."""
+    depth = {tuple(sorted(c.reshade_depth.items())) for c in captures}
+    if len(depth) != 1 and not settings_only:
+        raise HarnessError("the captures disagree on their ReShade depth settings: tune one game at a time")
+    table = builtin()
+    configs = [table[n] for n in (candidates or CANDIDATES)]
+    records = run_bench(captures, configs, repeat, device, progress, skips=False)
+    summary = []
+    for cfg in configs:
+        rows = [r for r in records if r["config"] == cfg.name]
+        errs = [r["error"]["ao_mae"] for r in rows if r["error"]["ao_mae"] is not None]
+        summary.append({"config": cfg, "ms": statistics.mean(r["total_ms"] for r in rows),
+                        "ao_mae": statistics.mean(errs) if errs else None})
+    fitting = [s for s in summary if s["ms"] <= budget_ms]
+    for s in summary:
+        fits = "fits" if s["ms"] <= budget_ms else "over budget"
+        err = "no AO reference" if s["ao_mae"] is None else f"AO MAE {s['ao_mae']:.4f}"
+        progress(f"  {s['config'].name:12} {s['ms']:8.2f} ms  {err:18} {fits}")
+    if not fitting:
+        fastest = min(summary, key=lambda s: s["ms"])
+        raise HarnessError(f"no configuration fits {budget_ms:g} ms here; the fastest, {fastest['config'].name}, "
+                           f"takes {fastest['ms']:.2f} ms")
+    scored = [s for s in fitting if s["ao_mae"] is not None]
+    best = min(scored, key=lambda s: s["ao_mae"]) if scored else max(fitting, key=lambda s: s["ms"])
+    why = (f"lowest AO error ({best['ao_mae']:.4f}) of the {len(fitting)} configurations within {budget_ms:g} ms"
+           if scored else f"the costliest within {budget_ms:g} ms (the captures have no AO reference)")
+    progress(f"tune: chose {best['config'].name} ({best['ms']:.2f} ms on {records[0]['device']}): {why}")
+    write_preset(best["config"], None if settings_only else captures[0], out,
+                 f"{why} on {', '.join(c.name for c in captures)}; {records[0]['device']}")
+    return best["config"], summary
+
+
+def write_preset(cfg: Config, capture: Capture | None, out: Path, why: str = "") -> Path:  # noqa: ARG001
+    """A ReShadePreset.ini for SSILVB.fx: the capture's depth settings and camera (when given), the
+    configuration's definitions and uniform values."""
+    eff = fx.load_effect(cfg.effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
+    # No comment lines: ReShade rewrites presets without them. `why` is what tune printed.
+    p = new_preset(out)
+    name = Path(cfg.effect).name
+    defs = {**(capture.definitions() if capture else {}), **cfg.defines}
+    if defs:
+        p.set(None, "PreprocessorDefinitions", join_definitions(defs))
+    p.set(None, "TechniqueSorting", f"{cfg.technique}@{name}")
+    p.set(None, "Techniques", f"{cfg.technique}@{name}")
+    values = capture.values() if capture else {}
+    for uname, u in eff.uniforms.items():
+        key = u.annotations.get("capture")
+        if isinstance(key, str) and key in values and key != "ao_radius":
+            p.set(name, uname, float(values[key]))
+    for uname, text in cfg.uniforms.items():
+        p.set(name, uname, int(text) if eff.uniforms[uname].base in ("int", "uint") else float(text))
+    return p.write()
