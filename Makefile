@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 DEB_PACKAGES := mesa-vulkan-drivers libvulkan1 vulkan-tools glslang-tools spirv-tools spirv-cross vulkan-validationlayers \
   vkbasalt xvfb
 
-.PHONY: demo test deps debs venv clean
+.PHONY: demo test package deps debs venv clean
 
 deps: debs venv
 
@@ -47,5 +47,8 @@ demo: deps
 test: deps
 	$(PY) -m pytest -q
 
+package: venv
+	$(PY) -m harness.package dist
+
 clean:
-	rm -rf out .cache
+	rm -rf out .cache dist

@@ -79,11 +79,13 @@ def collect_definitions(width: int, height: int, capture: Capture | None, preset
 
 
 def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, height: int = 1080,
-                   definitions: dict | None = None, technique: str | None = None) -> Compiled:
-    """Preprocess, parse and compile every entry point of a technique (SPIR-V cached)."""
+                   definitions: dict | None = None, technique: str | None = None,
+                   include_dirs: list | None = None) -> Compiled:
+    """Preprocess, parse and compile every entry point of a technique (SPIR-V cached). Includes resolve
+    against the effect's folder, then `include_dirs` (default: this repository's shaders/)."""
     t0 = time.perf_counter()
     defs = definitions if definitions is not None else fx.reshade_macros(width, height)
-    effect = fx.load_effect(effect_path, defs, INCLUDE_DIRS)
+    effect = fx.load_effect(effect_path, defs, INCLUDE_DIRS if include_dirs is None else include_dirs)
     modules = fx.compile_technique(effect, technique)
     return Compiled(effect, modules, defs, (time.perf_counter() - t0) * 1e3)
 

@@ -1,0 +1,79 @@
+"""`make package`: the zip users install, laid out as ReShade's installer and users expect.
+
+    Shaders/SSILVB.fx, Shaders/SSILVB/*.fxh    the effect and its headers
+    Presets/*.ini                              quality presets and per-game templates
+    README.txt, LICENSE.txt
+"""
+from __future__ import annotations
+
+import os
+import sys
+import tempfile
+import zipfile
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+
+from .run import REPO
+
+INSTALL = """SSILVB {version}: screen-space indirect lighting with a visibility bitmask
+(Therrien, Levesque, Gilet 2023), for ReShade, GShade and vkBasalt.
+
+ReShade (Windows)
+  1. Install ReShade for your game (reshade.me), with depth access enabled.
+  2. Copy the Shaders folder of this package into the game's reshade-shaders folder (it merges with
+     Shaders/ there: SSILVB.fx and the SSILVB folder beside it).
+  3. In the ReShade overlay, enable SSILVB. Under Camera set the game's vertical field of view and near
+     plane; check the depth view (Debug view: View depth) and fix ReShade's global RESHADE_DEPTH_* settings
+     until near is dark and far is bright.
+  4. Optional: copy a file from Presets next to ReShade.ini and select it in the preset list (Low, Medium,
+     High, Ultra; Template-*.ini are starting points for one game).
+
+GShade
+  As ReShade: copy Shaders into gshade-shaders. GShade defaults to RESHADE_DEPTH_INPUT_IS_REVERSED=0:
+  set it to your game's convention.
+
+vkBasalt (Linux, Vulkan games)
+  In vkBasalt.conf:
+      effects = ssilvb
+      ssilvb = /path/to/Shaders/SSILVB.fx
+      reshadeIncludePath = /path/to/Shaders
+      depthCapture = on
+      SSILVB_FovY = 70
+  vkBasalt cannot pass preprocessor definitions: change the #define defaults at the top of SSILVB.fx
+  (and RESHADE_DEPTH_* in SSILVB/Depth.fxh) instead. Uniforms are set by name as above.
+
+Direct3D 9 games are not supported: the bitmask needs integer operations.
+
+Tested with the SSILVB harness (glslang, Vulkan) and vkBasalt 0.3.2.8; written for ReShade 5 and 6 and
+GShade, which are expected to work. Licence: MIT (LICENSE.txt).
+"""
+
+
+def build(out_dir: Path) -> Path:
+    try:
+        ver = version("ssilvb")
+    except PackageNotFoundError:
+        ver = "dev"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    target = out_dir / f"SSILVB-{ver}.zip"
+    files = [(REPO / "shaders" / "SSILVB.fx", "Shaders/SSILVB.fx")]
+    files += [(p, f"Shaders/SSILVB/{p.name}") for p in sorted((REPO / "shaders" / "SSILVB").glob("*.fxh"))]
+    files += [(p, f"Presets/{p.name}") for p in sorted((REPO / "presets").glob("*.ini"))]
+    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=".SSILVB-", suffix=".zip")
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
+            for src, name in files:
+                z.write(src, name)
+            z.writestr("README.txt", INSTALL.format(version=ver))
+            z.write(REPO / "LICENSE", "LICENSE.txt")
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, target)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    return target
+
+
+if __name__ == "__main__":
+    print(build(Path(sys.argv[1] if len(sys.argv) > 1 else REPO / "dist")))
