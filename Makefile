@@ -8,7 +8,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 DEB_PACKAGES := mesa-vulkan-drivers libvulkan1 vulkan-tools glslang-tools spirv-tools spirv-cross vulkan-validationlayers \
-  vkbasalt xvfb
+  vkbasalt xvfb libllvm19
 
 .PHONY: demo test package deps debs venv clean
 
@@ -29,7 +29,7 @@ venv: $(STAMP)
 $(STAMP): pyproject.toml
 	@[ -x $(PY) ] || { echo "make: creating $(VENV) (python3 -m venv)"; python3 -m venv $(VENV); }
 	@echo "make: installing the harness and its pinned dependencies into $(VENV)"
-	@$(PY) -m pip install -q --disable-pip-version-check -e '.[test]'
+	@$(PY) -m pip install -q --disable-pip-version-check -e '.[test,render]'
 	@touch $(STAMP)
 
 demo: deps

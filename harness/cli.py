@@ -129,6 +129,40 @@ def cmd_tune(a) -> int:
     return 0
 
 
+def cmd_capture_render(a) -> int:
+    from .capture.render import render
+    from .capture.scene import SCENE_DIR
+    scene = Path(a.scene) if a.scene.endswith(".json") else SCENE_DIR / f"{a.scene}.json"
+    w, h = (int(x) for x in a.size.lower().split("x"))
+    out = render(scene, w, h, a.spp, a.out, a.overwrite, progress=lambda m: print(m, file=sys.stderr))
+    print(f"capture render: wrote {out}")
+    return 0
+
+
+def cmd_capture_validate(a) -> int:
+    from .capture import load_capture
+    from .errors import CaptureError
+    bad = 0
+    for folder in a.captures:
+        try:
+            cap = load_capture(folder)
+            refs = ", ".join(cap.references) or "no references"
+            print(f"{folder}: ok ({cap.width}x{cap.height}, {refs})")
+        except CaptureError as e:
+            bad += 1
+            print(f"{folder}: {e}", file=sys.stderr)
+    return EXIT_ERROR if bad else 0
+
+
+def cmd_capture_import(a) -> int:
+    from .capture.importers import import_capture
+    out = import_capture(a.source, Path(a.out), Path(a.depth), Path(a.colour) if a.colour else None,
+                         Path(a.meta) if a.meta else None, a.fov, a.depth_mode, a.reversed, a.upside_down,
+                         a.far_plane, a.near, a.overwrite)
+    print(f"capture import: wrote {out}")
+    return cmd_capture_validate(argparse.Namespace(captures=[str(out)]))
+
+
 def cmd_info(a) -> int:
     from .fx.preprocess import glslang_path
     from .gpu import list_devices, validation_available
@@ -187,6 +221,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help="write only the chosen settings (a quality preset), not the captures' depth and camera")
     t.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     t.set_defaults(func=cmd_tune)
+
+    cap = sub.add_parser("capture", help="render, validate captures").add_subparsers(dest="capture_cmd", required=True)
+    cr = cap.add_parser("render", help="render a capture with Mitsuba 3 references from captures/scenes/SCENE.json")
+    cr.add_argument("scene", help="a scene name (captures/scenes/NAME.json) or a path to a scene .json")
+    cr.add_argument("--size", default="320x180")
+    cr.add_argument("--spp", type=int, default=256, help="directions per pixel for the references (a square)")
+    cr.add_argument("--out", help="capture folder to write (default: captures/SCENE)")
+    cr.add_argument("--overwrite", action="store_true", help="replace an existing capture")
+    cr.set_defaults(func=cmd_capture_render)
+    ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
+    ci.add_argument("source", choices=["frame-capture", "seri14", "reshade-cv"])
+    ci.add_argument("--depth", required=True, help="the depth file (EXR, TIFF or .npy)")
+    ci.add_argument("--colour", help="the colour file (BMP, PNG, ...)")
+    ci.add_argument("--meta", help="reshade-cv's meta.json")
+    ci.add_argument("--fov", type=float, help="vertical field of view in degrees (required unless meta.json has it)")
+    ci.add_argument("--near", type=float, help="near plane distance (world units)")
+    ci.add_argument("--depth-mode", choices=["linearised", "raw"], default="linearised",
+                    help="frame-capture only: whether the add-on saved ReShade-linearised or raw depth")
+    ci.add_argument("--reversed", action="store_true", help="raw depth is reversed")
+    ci.add_argument("--upside-down", action="store_true", help="raw depth is upside down")
+    ci.add_argument("--far-plane", type=float, default=1000.0, help="RESHADE_DEPTH_LINEARIZATION_FAR_PLANE")
+    ci.add_argument("--out", required=True, help="capture folder to write")
+    ci.add_argument("--overwrite", action="store_true")
+    ci.set_defaults(func=cmd_capture_import)
+    cv = cap.add_parser("validate", help="check captures and report every problem with the file it is in")
+    cv.add_argument("captures", nargs="+")
+    cv.set_defaults(func=cmd_capture_validate)
 
     st = sub.add_parser("stress", help="adversarial inputs and settings through the effect, checking invariants")
     st.add_argument("--quick", action="store_true", help="the small set make test runs")

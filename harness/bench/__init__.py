@@ -14,7 +14,7 @@ import numpy as np
 
 from ..capture import Capture
 from ..gpu import Device
-from ..metrics import ao_errors
+from ..metrics import ao_errors, flip, relative_errors, ssim, to_linear, to_srgb
 from ..run import REPO, run_effect
 from .configs import Config, resolve
 
@@ -42,6 +42,16 @@ def _errors(cap: Capture, cfg: Config, outputs: dict) -> dict:
         return err  # the roofline twin makes no image
     if "ao" in cap.references and AO_OUTPUT[0] in outputs:
         err.update(ao_errors(outputs[AO_OUTPUT[0]][..., AO_OUTPUT[1]], cap.references["ao"]))
+    # Indirect light exists from SSILVB_FEATURES 2 on (the GTAO baseline computes none).
+    if "indirect" in cap.references and int(cfg.defines.get("SSILVB_FEATURES", "2")) >= 2 and \
+            cfg.technique != "SSILVB_GTAO":
+        err.update(relative_errors(outputs[AO_OUTPUT[0]][..., :3], cap.references["indirect"]))
+    if "final" in cap.references and "final" in outputs:
+        ref = cap.references["final"]
+        out = outputs["final"][..., :3]
+        out_lin = to_linear(out) if cap.colour_encoding == "srgb" else out
+        err["final_flip"] = flip(ref, out_lin)
+        err["final_ssim"] = ssim(to_srgb(ref), out if cap.colour_encoding == "srgb" else to_srgb(out))
     return err
 
 
@@ -90,13 +100,14 @@ def markdown(records: list[dict]) -> str:
         rows = [r for r in records if r["capture"] == cap]
         r0 = rows[0]
         out.append(f"### {cap} ({r0['width']}x{r0['height']}, {r0['device']}, commit {r0['commit']})\n")
-        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | skipped |")
-        out.append("| --- | --- | --- | --- | --- | --- |")
+        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias | FLIP | SSIM | skipped |")
+        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             e = r["error"]
             sk = ", ".join(f"{k} {v:.3f}" for k, v in r["skipped"].items() if v > 0)
             out.append(f"| {r['config']} | {r['total_ms']:.2f} ({r['total_ms_min']:.2f}-{r['total_ms_max']:.2f}) "
                        f"| {r['passes'].get('Slices', float('nan')):.2f} | {_f(e['ao_mae'])} | {_f(e['ao_rmse'])} "
+                       f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
                        f"| {sk or '-'} |")
         out.append("")
     return "\n".join(out)

@@ -38,8 +38,10 @@ RESHADE_DEPTH_KEYS = {
 # Camera metadata: what a game does not tell ReShade. Effects bind uniforms to these keys with the
 # annotation `capture = "<key>"`.
 CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6, 1e12)}
-# References a capture may carry: one float channel each, -1 where there is none (sky, unsampled pixels).
-REFERENCE_KINDS = {"ao": "AO"}
+# References a capture may carry, with their channels; -1 where there is none (sky, unsampled pixels).
+REFERENCE_KINDS = {"ao": ("AO",), "ao_sigma": ("AO",), "indirect": ("R", "G", "B"),
+                   "indirect_sigma": ("R", "G", "B"), "ambient": ("R", "G", "B"), "final": ("R", "G", "B"),
+                   "normals": ("X", "Y", "Z"), "albedo": ("R", "G", "B")}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 
@@ -218,7 +220,8 @@ def load_capture(folder: str | Path) -> Capture:
     refs, info = {}, {}
     for name, ref in meta.get("references", {}).items():
         path = folder / ref["file"]
-        data = _read_exr(path, [[REFERENCE_KINDS[name]]], w, h)[..., 0]
+        data = _read_exr(path, [list(REFERENCE_KINDS[name])], w, h)
+        data = data[..., 0] if data.shape[-1] == 1 else data
         if not np.isfinite(data).all():
             raise CaptureError(f"{path}: holds NaN or infinite values (use -1 for 'no reference')")
         refs[name], info[name] = data, {k: v for k, v in ref.items() if k != "file"}
@@ -268,8 +271,10 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
             str(tmp / "colour.exr"))
         OpenEXR.File(hdr, {"Z": depth.copy()}).write(str(tmp / "depth.exr"))
         for name, (data, _) in references.items():
-            OpenEXR.File(hdr, {REFERENCE_KINDS[name]: np.asarray(data, np.float32).copy()}).write(
-                str(tmp / f"reference_{name}.exr"))
+            # Half floats: references are noisy estimates (sigma 1e-2), half's 1e-3 steps lose nothing.
+            data = np.asarray(data, np.float32).reshape(h, w, -1).astype(np.float16)
+            chans = {c: data[..., i].copy() for i, c in enumerate(REFERENCE_KINDS[name])}
+            OpenEXR.File(hdr, chans).write(str(tmp / f"reference_{name}.exr"))
         (tmp / "capture.json").write_text(json.dumps(meta, indent=2) + "\n")
         os.chmod(tmp, 0o755)
         if folder.exists():

@@ -17,29 +17,8 @@ import numpy as np
 
 from ..errors import CaptureError
 from .format import Capture, write_capture
+from .scene import CONVENTIONS, SCENES, Box, Plane, Sphere, unit as _unit  # noqa: F401  (the primitives)
 
-CONVENTIONS = ("standard", "reversed", "reversed-infinite", "logarithmic", "upside-down")
-
-
-@dataclass
-class Plane:
-    normal: tuple  # unit, pointing towards the camera side
-    offset: float  # points P with dot(normal, P) = offset
-    albedo: tuple = (0.7, 0.7, 0.7)
-
-
-@dataclass
-class Sphere:
-    centre: tuple
-    radius: float
-    albedo: tuple = (0.7, 0.7, 0.7)
-
-
-@dataclass
-class Box:
-    lo: tuple  # axis-aligned box corners
-    hi: tuple
-    albedo: tuple = (0.7, 0.7, 0.7)
 
 
 @dataclass
@@ -181,42 +160,6 @@ def encode_depth(z: np.ndarray, near: float, far: float, convention: str) -> tup
 
 # -------------------------------------------------------------------------------------------------------------
 # Scenes
-
-def _unit(v):
-    v = np.asarray(v, float)
-    return tuple(v / np.linalg.norm(v))
-
-
-SCENES = {
-    # A wall facing the camera 5 units away.
-    "plane-facing": lambda: [Plane((0, 0, -1), -5.0)],
-    # A floor-like plane tilted 40 degrees from facing the camera, passing through (0, 0, 6), closed by a
-    # wall at z = 30 (beyond that, a float32 standard depth buffer itself holds z only to ~1e-4).
-    "plane-tilted": lambda: [Plane(n := _unit((0, math.sin(math.radians(40)), -math.cos(math.radians(40)))),
-                                   float(np.dot(n, (0, 0, 6)))), Plane((0, 0, -1), -30.0)],
-    # A sphere in front of a wall.
-    "sphere": lambda: [Sphere((0.3, -0.2, 4.0), 1.2, (0.8, 0.3, 0.2)), Plane((0, 0, -1), -8.0)],
-    # The inside corner of a box: floor, left wall and back wall.
-    "box-corner": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)), Plane((1, 0, 0), -2.0, (0.8, 0.2, 0.2)),
-                           Plane((0, 0, -1), -7.0, (0.7, 0.7, 0.7))],
-    # An open floor-like plane tilted 60 degrees from facing the camera: nothing occludes it.
-    "plane-open": lambda: [Plane(n := _unit((0, math.sin(math.radians(60)), -math.cos(math.radians(60)))),
-                                 float(np.dot(n, (0, 0, 5))))],
-    # A floor meeting a wall at a right angle: a V-groove of opening 90 degrees, seen along its crease.
-    "groove": lambda: [Plane((0, 1, 0), -1.0, (0.7, 0.7, 0.7)), Plane((1, 0, 0), -1.0, (0.7, 0.7, 0.7))],
-    # A thin pole 1 unit in front of a lit wall: light passes behind it, horizon methods draw a halo.
-    "pole": lambda: [Plane((0, 0, -1), -6.0, (0.8, 0.8, 0.8)),
-                     Box((-0.06, -3.0, 4.94), (0.06, 3.0, 5.06), (0.3, 0.3, 0.3))],
-    # The demo room: a floor, a red left wall and a back wall under open sky, a sphere, a thin pole in front
-    # of the back wall, a small bright sphere.
-    "demo-room": lambda: [Plane((0, 1, 0), -1.5, (0.6, 0.6, 0.6)),
-                          Box((-2.9, -1.5, 1.0), (-2.5, 1.2, 9.0), (0.8, 0.2, 0.2)),
-                          Box((-2.9, -1.5, 8.0), (4.5, 1.6, 8.4), (0.7, 0.7, 0.65)),
-                          Box((1.6, -1.5, 6.6), (1.72, 1.3, 6.72), (0.75, 0.75, 0.75)),
-                          Sphere((0.4, -0.6, 4.5), 0.9, (0.2, 0.4, 0.8)),
-                          Sphere((-1.4, -1.15, 5.2), 0.35, (0.95, 0.85, 0.3))],
-}
-
 
 def shade(hit: Hit, light_dir=(-0.4, 0.8, -0.45), ambient=(0.18, 0.2, 0.24), sun=(1.0, 0.95, 0.85),
           sky=(0.45, 0.6, 0.85)) -> np.ndarray:

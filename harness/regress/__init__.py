@@ -68,28 +68,33 @@ def plan(captures: list[Capture]) -> list[tuple[Capture, str, dict]]:
     return out
 
 
-def _read(path: Path) -> np.ndarray:
+def _read(path: Path) -> tuple[np.ndarray, bool]:
+    """A golden and whether it is stored as half floats."""
     import OpenImageIO as oiio
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
         raise HarnessError(f"{path}: cannot read golden ({oiio.geterror()})")
     try:
+        half = inp.spec().format == "half"
         data = inp.read_image(format="float")
     finally:
         inp.close()
     if data is None:
         raise HarnessError(f"{path}: damaged golden")
-    return np.asarray(data, np.float32)
+    return np.asarray(data, np.float32), half
 
 
-def _write_half(path: Path, data: np.ndarray) -> None:
+def _write_golden(path: Path, data: np.ndarray) -> None:
+    """Half floats where they hold the data (colour, normals, lighting); 32-bit floats for single-channel
+    data such as view depth, whose far values exceed half's range."""
     import OpenImageIO as oiio
-    data = np.ascontiguousarray(np.nan_to_num(data, nan=0, posinf=65504, neginf=-65504), np.float32)
+    data = np.ascontiguousarray(data, np.float32)
     if data.ndim == 2:
         data = data[..., None]
+    fmt = "float" if data.shape[2] == 1 or np.abs(np.nan_to_num(data)).max() > 60000 else "half"
 
     def write(tmp):
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], "half")
+        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
         spec.attribute("compression", "zip")
         out = oiio.ImageOutput.create(tmp)
         if out is None or not out.open(tmp, spec) or not out.write_image(data):
@@ -98,11 +103,11 @@ def _write_half(path: Path, data: np.ndarray) -> None:
     _atomic(path, write)
 
 
-def compare(out: np.ndarray, golden: np.ndarray) -> tuple[float, float, float]:
+def compare(out: np.ndarray, golden: np.ndarray, half: bool = True) -> tuple[float, float, float]:
     if out.shape != golden.shape:
         return float("inf"), float("inf"), 1.0
-    # Goldens are half floats: compare what half floats can hold.
-    d = np.abs(out.astype(np.float16).astype(np.float32) - golden)
+    # A half-float golden is compared with what half floats can hold of the output.
+    d = np.abs((out.astype(np.float16).astype(np.float32) if half else out) - golden)
     d = np.nan_to_num(d, nan=np.inf)
     per_px = d.reshape(d.shape[0], d.shape[1], -1).max(axis=-1)
     return float(d.mean()), float(d.max()), float((per_px > PIXEL_TOLERANCE).mean())
@@ -121,7 +126,7 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
                 if folder.exists():
                     shutil.rmtree(folder)
                 for tex, data in res.outputs.items():
-                    _write_half(folder / f"{tex}.exr", data)
+                    _write_golden(folder / f"{tex}.exr", data)
                 meta = {"device": res.device["name"], "passes_ms": res.pass_ms}
                 _atomic(meta_path, lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=1) + "\n"))
                 progress(f"{cap.name} {name}: goldens written to {folder}")
@@ -137,11 +142,11 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
                 if tex not in expected:
                     rows.append(Row(cap.name, name, tex, float("inf"), float("inf"), 1.0, False, "no golden"))
                     continue
-                golden = _read(folder / f"{tex}.exr")
-                mean, worst, frac = compare(res.outputs[tex], golden)
+                golden, half = _read(folder / f"{tex}.exr")
+                mean, worst, frac = compare(res.outputs[tex], golden, half)
                 ok = mean <= MEAN_TOLERANCE and frac <= PIXEL_FRACTION
                 rows.append(Row(cap.name, name, tex, mean, worst, frac, ok))
-                if report is not None:
+                if report is not None and (not ok or tex == "final"):  # images: the frame, and what regressed
                     sections.append(_section(report, cap, name, tex, res.outputs[tex], golden, rows[-1]))
             timing = "  ".join(f"{p} {res.pass_ms[p]:.2f} ms (golden {gmeta['passes_ms'].get(p, float('nan')):.2f})"
                                for p in res.pass_ms)
@@ -184,7 +189,7 @@ def _write_report(report: Path, rows: list[Row], sections: list[str]) -> None:
             "<style>img{image-rendering:pixelated;width:320px} td,th{padding:2px 8px}</style>"
             f"<h1>ssilvb regress</h1><p>Tolerances: mean |difference| &le; {MEAN_TOLERANCE}, at most "
             f"{100 * PIXEL_FRACTION:g} % of pixels beyond {PIXEL_TOLERANCE}. Images: input, output, golden, "
-            "error map (|difference| &times; 16).</p>"
+            "error map (|difference| &times; 16), for the final frame and every texture that regressed.</p>"
             "<table><tr><th>capture</th><th>config</th><th>texture</th><th>mean</th><th>max</th>"
             f"<th>% beyond</th><th>verdict</th></tr>{table}</table>" + "".join(sections))
     _atomic(report / "index.html", lambda tmp: Path(tmp).write_text(page))

@@ -1,0 +1,94 @@
+"""Importers: small files in each add-on's format become captures that decode to the frame's view depth."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+from harness.capture import load_capture, synth
+from harness.capture.importers import import_capture
+from harness.cli import main
+from harness.errors import CaptureError
+from harness.run import run_effect
+
+W, H, FOV = 48, 27, 60.0
+
+
+def save(path, data, fmt="float"):
+    data = np.ascontiguousarray(data)
+    if data.ndim == 2:
+        data = data[..., None]
+    out = oiio.ImageOutput.create(str(path))
+    assert out.open(str(path), oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt))
+    assert out.write_image(data)
+    out.close()
+
+
+@pytest.fixture
+def frame():
+    colour, raw, camera, settings, hit = synth.make("sphere", W, H, FOV, "standard", 0.1, 100.0)
+    return colour, hit
+
+
+def view_z(cap, gpu):
+    return run_effect(cap, device=gpu, repeat=1, warmup=0).outputs["SSILVB_ViewDepthTex"][..., 0]
+
+
+def test_frame_capture_linearised_exr_and_bmp(tmp_path, frame, gpu):
+    colour, hit = frame
+    F = 1000.0  # ReShade's linearised depth of a game with near 0.1 and far 100: (z - n) / (f - n)
+    lin = np.clip((hit.z - 0.1) / (100.0 - 0.1), 0, 1).astype(np.float32)
+    save(tmp_path / "depth.exr", np.repeat(lin[..., None], 3, axis=2))
+    save(tmp_path / "colour.bmp", (np.clip(colour, 0, 1) * 255).astype(np.uint8), "uint8")
+    out = import_capture("frame-capture", tmp_path / "cap", tmp_path / "depth.exr", tmp_path / "colour.bmp",
+                         fov=FOV, far_plane=F, near=0.1)
+    cap = load_capture(out)
+    assert np.allclose(cap.colour, colour, atol=1 / 255 + 1e-3)
+    z = view_z(cap, gpu)
+    s = np.isfinite(hit.z)
+    assert np.max(np.abs(z[s] - hit.z[s]) / hit.z[s]) < 1e-3
+
+
+def test_seri14_tiff(tmp_path, frame, gpu):
+    colour, hit = frame
+    raw, _ = synth.encode_depth(hit.z, 0.1, 100.0, "standard")
+    save(tmp_path / "depth.tiff", raw)
+    save(tmp_path / "shot.png", (np.clip(colour, 0, 1) * 255).astype(np.uint8), "uint8")
+    out = import_capture("seri14", tmp_path / "cap", tmp_path / "depth.tiff", tmp_path / "shot.png", fov=FOV,
+                         far_plane=1000.0, near=0.1)
+    z = view_z(load_capture(out), gpu)
+    s = np.isfinite(hit.z)
+    assert np.max(np.abs(z[s] - hit.z[s]) / hit.z[s]) < 1e-4
+
+
+def test_reshade_cv_npy_and_meta(tmp_path, frame, gpu, capsys):
+    colour, hit = frame
+    raw, _ = synth.encode_depth(hit.z, 0.1, 100.0, "reversed")
+    np.save(tmp_path / "depth.npy", raw)
+    (tmp_path / "meta.json").write_text(json.dumps({"fov_v_degrees": FOV, "fov_h_degrees": 90.0}))
+    rc = main(["capture", "import", "reshade-cv", "--depth", str(tmp_path / "depth.npy"), "--meta",
+               str(tmp_path / "meta.json"), "--reversed", "--near", "0.1", "--out", str(tmp_path / "cap")])
+    assert rc == 0 and "ok" in capsys.readouterr().out
+    cap = load_capture(tmp_path / "cap")
+    assert cap.camera["fov_y_degrees"] == FOV
+    z = view_z(cap, gpu)
+    s = np.isfinite(hit.z)
+    assert np.max(np.abs(z[s] - hit.z[s]) / hit.z[s]) < 1e-4
+
+
+def test_importer_errors(tmp_path):
+    np.save(tmp_path / "bad.npy", np.zeros((2, 3, 4)))
+    with pytest.raises(CaptureError, match=r"bad\.npy: expected a 2-D numeric depth array"):
+        import_capture("reshade-cv", tmp_path / "c", tmp_path / "bad.npy", fov=60)
+    np.save(tmp_path / "d.npy", np.zeros((4, 5), np.float32))
+    with pytest.raises(CaptureError, match="pass --fov"):
+        import_capture("reshade-cv", tmp_path / "c", tmp_path / "d.npy")
+    (tmp_path / "junk.exr").write_bytes(b"not an exr")
+    with pytest.raises(CaptureError, match=r"junk\.exr: not a readable image"):
+        import_capture("frame-capture", tmp_path / "c", tmp_path / "junk.exr", fov=60)
+    save(tmp_path / "small.png", np.zeros((3, 3, 3), np.uint8), "uint8")
+    with pytest.raises(CaptureError, match=r"small\.png: colour is 3x3, depth is 5x4"):
+        import_capture("reshade-cv", tmp_path / "c", tmp_path / "d.npy", tmp_path / "small.png", fov=60)
+    assert not (tmp_path / "c").exists()
