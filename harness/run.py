@@ -143,9 +143,9 @@ def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: 
     for name, (text, where) in preset_values.items():
         apply(name, text, where)
     if capture is not None:
+        meta = capture.values()
         for name, u in effect.uniforms.items():
             key = u.annotations.get("capture")
-            meta = capture.values()
             if isinstance(key, str) and key in meta:
                 out[name] = [meta[key]] * u.size
     for name, text in values.items():

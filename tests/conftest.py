@@ -2,6 +2,7 @@
 test that uses it fails if the layer reported anything while it ran."""
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,9 @@ from harness.capture import synth
 from harness.gpu import Device, validation_available
 
 REPO = Path(__file__).resolve().parent.parent
+# Every Vulkan device the tests open, inside bench, stress and regress too, runs under the validation layer,
+# and closing one on which it reported anything fails.
+os.environ["SSILVB_VALIDATION"] = "strict"
 
 
 @pytest.fixture(scope="session")

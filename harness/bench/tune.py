@@ -9,7 +9,7 @@ from .. import fx
 from ..capture import Capture
 from ..errors import HarnessError
 from ..preset import join_definitions, new_preset
-from ..run import DEFAULT_EFFECT, INCLUDE_DIRS
+from ..run import INCLUDE_DIRS
 from . import run_bench
 from .configs import Config, builtin
 

@@ -84,17 +84,23 @@ def _macro(v) -> str:
 # -------------------------------------------------------------------------------------------------------------
 # Reading
 
+def read_json(path: Path, what: str, missing: str = "missing"):
+    """A small JSON file (at most 1 MiB), parsed without evaluating anything; CaptureError names the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise CaptureError(f"{path}: {missing}")
+    if path.stat().st_size > 1 << 20:
+        raise CaptureError(f"{path}: larger than 1 MiB, not {what}")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError) as e:
+        raise CaptureError(f"{path}: not valid JSON ({e})") from None
+
+
 def read_metadata(folder: Path) -> dict:
     """capture.json, checked; raises CaptureError naming the file and the problem."""
     meta_path = Path(folder) / "capture.json"
-    if not meta_path.is_file():
-        raise CaptureError(f"{meta_path}: missing (a capture folder needs capture.json)")
-    if meta_path.stat().st_size > 1 << 20:
-        raise CaptureError(f"{meta_path}: larger than 1 MiB, not capture metadata")
-    try:
-        meta = json.loads(meta_path.read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError) as e:
-        raise CaptureError(f"{meta_path}: not valid JSON ({e})") from None
+    meta = read_json(meta_path, "capture metadata", "missing (a capture folder needs capture.json)")
     problems = _check_metadata(meta)
     if problems:
         raise CaptureError(f"{meta_path}: " + "; ".join(problems))
@@ -170,7 +176,6 @@ def _number_in(v, lo, hi) -> bool:
 def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.ndarray:
     """Read an EXR whose channels are one of the name lists in `want`, after checking its header."""
     import OpenEXR
-    import OpenImageIO as oiio
     if not path.is_file():
         raise CaptureError(f"{path}: missing")
     try:
@@ -188,20 +193,30 @@ def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.
     if match is None:
         raise CaptureError(f"{path}: channels {', '.join(names)}; expected "
                            + " or ".join("(" + ", ".join(cs) + ")" for cs in want))
+    data, names = read_image(path)
+    return data[..., [names.index(c) for c in match]]
+
+
+def read_image(path: Path) -> tuple[np.ndarray, list[str]]:
+    """Pixels of any image OpenImageIO reads, as (H, W, C) float32, and the channel names; the size is
+    checked before any pixel is allocated."""
+    import OpenImageIO as oiio
+    if not Path(path).is_file():
+        raise CaptureError(f"{path}: missing")
     inp = oiio.ImageInput.open(str(path))
     if inp is None:
-        raise CaptureError(f"{path}: cannot open ({oiio.geterror()})")
+        raise CaptureError(f"{path}: not a readable image ({oiio.geterror()})")
     try:
         spec = inp.spec()
-        order = [list(spec.channelnames).index(c) for c in match]
+        if not (1 <= spec.width and 1 <= spec.height and spec.width * spec.height <= MAX_PIXELS):
+            raise CaptureError(f"{path}: image size {spec.width}x{spec.height} is out of range")
         data = inp.read_image(format="float")
         err = inp.geterror()
     finally:
         inp.close()
     if data is None or err:
         raise CaptureError(f"{path}: truncated or corrupt pixel data ({err or 'read failed'})")
-    data = np.asarray(data, np.float32).reshape(h, w, -1)[..., order]
-    return data
+    return np.asarray(data, np.float32).reshape(spec.height, spec.width, -1), list(spec.channelnames)
 
 
 def load_capture(folder: str | Path) -> Capture:
@@ -215,8 +230,14 @@ def load_capture(folder: str | Path) -> Capture:
     depth = _read_exr(folder / meta["depth"].get("file", "depth.exr"), [["Z"]], w, h)[..., 0]
     if not np.isfinite(colour).all():
         raise CaptureError(f"{folder / meta['colour'].get('file', 'colour.exr')}: holds NaN or infinite values")
+    depth_path = folder / meta["depth"].get("file", "depth.exr")
     if not np.isfinite(depth).all():
-        raise CaptureError(f"{folder / meta['depth'].get('file', 'depth.exr')}: holds NaN or infinite values")
+        raise CaptureError(f"{depth_path}: holds NaN or infinite values")
+    mult = float(meta.get("reshade_depth", {}).get("RESHADE_DEPTH_MULTIPLIER", 1))
+    lo, hi = float(depth.min()) * mult, float(depth.max()) * mult
+    if lo < 0 or hi > 1:
+        raise CaptureError(f"{depth_path}: depth times RESHADE_DEPTH_MULTIPLIER spans [{lo:g}, {hi:g}]; hardware "
+                           "depth in any convention lies in [0, 1]")
     refs, info = {}, {}
     for name, ref in meta.get("references", {}).items():
         path = folder / ref["file"]

@@ -13,35 +13,18 @@ decodes with RESHADE_DEPTH_INPUT_IS_REVERSED=0 and that far plane.
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CaptureError
-from .format import MAX_PIXELS, write_capture
+from .format import MAX_PIXELS, read_image, read_json, write_capture
 
 SOURCES = ("frame-capture", "seri14", "reshade-cv")
 
 
 def _read_image(path: Path) -> np.ndarray:
-    import OpenImageIO as oiio
-    if not path.is_file():
-        raise CaptureError(f"{path}: missing")
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise CaptureError(f"{path}: not a readable image ({oiio.geterror()})")
-    try:
-        spec = inp.spec()
-        if spec.width * spec.height > MAX_PIXELS or spec.width < 1 or spec.height < 1:
-            raise CaptureError(f"{path}: image size {spec.width}x{spec.height} is out of range")
-        data = inp.read_image(format="float")
-        err = inp.geterror()
-    finally:
-        inp.close()
-    if data is None or err:
-        raise CaptureError(f"{path}: truncated or corrupt ({err or 'read failed'})")
-    return np.asarray(data, np.float32).reshape(spec.height, spec.width, -1)
+    return read_image(path)[0]
 
 
 def _read_npy(path: Path) -> np.ndarray:
@@ -74,10 +57,7 @@ def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path |
     if source == "reshade-cv":
         depth = _read_npy(depth_file)
         if meta_file is not None:
-            try:
-                meta = json.loads(Path(meta_file).read_text(encoding="utf-8"))
-            except (OSError, ValueError, UnicodeDecodeError) as e:
-                raise CaptureError(f"{meta_file}: not readable JSON ({e})") from None
+            meta = read_json(Path(meta_file), "reshade_cv metadata")
             v = meta.get("fov_v_degrees") if isinstance(meta, dict) else None
             if fov is None and isinstance(v, (int, float)):
                 fov = float(v)

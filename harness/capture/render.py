@@ -34,7 +34,7 @@ import numpy as np
 from ..errors import CaptureError
 from . import synth
 from .format import write_capture
-from .scene import SCENE_DIR, Box, Plane, load_scene
+from .scene import Box, Plane, load_scene
 
 MITSUBA = ("mitsuba==3.9.1", "drjit==1.5.0")
 
@@ -104,7 +104,6 @@ class _Tracer:
 
     def hit(self, o, d):
         """(t, normal, albedo, emission) of the nearest surface; t = inf on a miss."""
-        mi = self.mi
         si = self.scene.ray_intersect(self._ray(o, d, np.inf))
         valid = np.array(si.is_valid())
         t = np.where(valid, np.array(si.t), np.inf)

@@ -3,7 +3,6 @@ and a depth convention. They live in captures/scenes/*.json (untrusted data, che
 analytic ray caster (synth.py) and the Mitsuba renderer (render.py) both read them."""
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from .format import read_json
 
 SCENE_DIR = Path(__file__).resolve().parents[2] / "captures" / "scenes"
 MAX_OBJECTS = 256
@@ -64,14 +64,7 @@ def _num(v, where, lo, hi):
 
 def load_scene(path: str | Path) -> dict:
     path = Path(path)
-    if not path.is_file():
-        raise CaptureError(f"{path}: scene description not found")
-    if path.stat().st_size > 1 << 20:
-        raise CaptureError(f"{path}: larger than 1 MiB, not a scene description")
-    try:
-        s = json.loads(path.read_text(encoding="utf-8"))
-    except (ValueError, UnicodeDecodeError) as e:
-        raise CaptureError(f"{path}: not valid JSON ({e})") from None
+    s = read_json(path, "a scene description", "scene description not found")
     if not isinstance(s, dict):
         raise CaptureError(f"{path}: top level must be an object")
     cam = s.get("camera", {})

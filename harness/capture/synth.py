@@ -134,7 +134,7 @@ def encode_depth(z: np.ndarray, near: float, far: float, convention: str) -> tup
     if convention not in CONVENTIONS:
         raise CaptureError(f"unknown depth convention {convention!r} ({', '.join(CONVENTIONS)})")
     z = np.asarray(z, float)
-    sky = ~np.isfinite(z)
+    sky = ~np.isfinite(z) | (z >= far)  # beyond the far plane the rasterizer clips: the background shows
     zz = np.where(sky, far, np.maximum(z, near))
     standard = np.where(sky, 1.0, far / (far - near) * (1.0 - near / zz))
     settings = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": 0, "RESHADE_DEPTH_INPUT_IS_REVERSED": 0,

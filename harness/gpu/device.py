@@ -3,6 +3,8 @@ device choice (a GPU when there is one, else the CPU driver lavapipe), one queue
 buffers, memory and one-shot command buffers. Knows nothing about effects."""
 from __future__ import annotations
 
+import os
+
 import vulkan as vk
 
 from ..errors import GpuError
@@ -35,11 +37,18 @@ def _instance_layers() -> set[str]:
 
 
 class Device:
-    """One Vulkan device. `kind` is "auto" (GPU if any, else CPU), "cpu" or "gpu"."""
+    """One Vulkan device. `kind` is "auto" (GPU if any, else CPU), "cpu" or "gpu".
+
+    With SSILVB_VALIDATION=1 in the environment every device runs under the Khronos validation layer; with
+    SSILVB_VALIDATION=strict, closing a device on which the layer reported anything raises (the tests set
+    it, so that no command they run, bench, stress or regress included, escapes validation)."""
 
     def __init__(self, kind: str = "auto", validation: bool = False):
         if kind not in ("auto", "cpu", "gpu"):
             raise GpuError(f"unknown device kind {kind!r} (auto, cpu, gpu)")
+        env = os.environ.get("SSILVB_VALIDATION", "")
+        self.strict = env == "strict"
+        validation = validation or env in ("1", "strict")
         self.messages: list[str] = []  # validation layer reports (warnings and errors)
         self._callback = None
         self.instance = None
@@ -177,6 +186,9 @@ class Device:
         if self.instance is not None:
             vk.vkDestroyInstance(self.instance, None)
             self.instance = None
+        if self.strict and self.messages:
+            messages, self.messages = self.messages, []
+            raise GpuError("the Khronos validation layer reported:\n" + "\n".join(messages[:5]))
 
     def __enter__(self):
         return self

@@ -10,7 +10,6 @@ timestamps (mip generation of its targets included). Knows nothing about SSILVB.
 from __future__ import annotations
 
 import struct
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -590,6 +589,3 @@ def _copy(cmd, src: _Image, dst: _Image) -> None:
     vk.vkCmdCopyImage(cmd, src.image, vk.VK_IMAGE_LAYOUT_GENERAL, dst.image, vk.VK_IMAGE_LAYOUT_GENERAL, 1, [region])
     _memory_barrier(cmd)
 
-
-def wall_ms(t0: float) -> float:
-    return (time.perf_counter() - t0) * 1e3

@@ -45,10 +45,10 @@ class Row:
 
 def configs() -> dict[str, dict]:
     """`default` (the effect's own defaults) and the quality presets other than the default one."""
-    from ..bench.configs import quality_presets
-    out = {"default": {}}
     from .. import fx
+    from ..bench.configs import quality_presets
     from ..run import INCLUDE_DIRS
+    out = {"default": {}}
     default_q = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(64, 64), INCLUDE_DIRS).uniforms[
         "SSILVB_Quality"].default[0]
     for name, index in quality_presets().items():

@@ -103,6 +103,16 @@ def test_bad_files(tmp_path):
         load_capture(folder)
 
 
+def test_depth_outside_the_unit_range_is_rejected(tmp_path):
+    colour, raw, camera, settings, _ = synth.make("sphere", 24, 16)
+    write_capture(tmp_path / "far", colour, raw * 3, camera, settings)
+    with pytest.raises(CaptureError, match=r"depth\.exr: depth times RESHADE_DEPTH_MULTIPLIER spans"):
+        load_capture(tmp_path / "far")
+    # With the multiplier that brings it back (as for emulators' depth), it is accepted.
+    write_capture(tmp_path / "mult", colour, raw * 3, camera, {**settings, "RESHADE_DEPTH_MULTIPLIER": 1 / 3})
+    load_capture(tmp_path / "mult")
+
+
 def test_depth_conventions_encode_known_values():
     z = np.array([[0.1, 1.0, 10.0, np.inf]])
     std, s = synth.encode_depth(z, 0.1, 100.0, "standard")

@@ -149,3 +149,9 @@ texture Q { Width = BUFFER_WIDTH / 3 * 2; Height = (BUFFER_HEIGHT + 1) / 2; MipL
     assert eff.uniforms["I"].default == [1, 2] and eff.uniforms["B"].default == [True]
     q = eff.textures["Q"]
     assert (q.width, q.height, q.mip_levels, q.format) == (64 // 3 * 2, 16, 3, "RG16F")
+
+
+def test_direct3d9_is_refused_with_a_clear_error():
+    defs = {**fx.reshade_macros(64, 36), "__RENDERER__": "0x9300"}
+    with pytest.raises(FxError, match=r"Host\.fxh:\d+: '#error' : SSILVB needs integer operations"):
+        fx.load_effect(DEFAULT_EFFECT, defs, [DEFAULT_EFFECT.parent])
