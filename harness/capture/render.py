@@ -118,13 +118,6 @@ class _Tracer:
         return ~np.array(self.scene.ray_test(self._ray(o, d, maxt)))
 
 
-def _frame(n):
-    helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
-    t1 = np.cross(n, helper)
-    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return t1, np.cross(n, t1)
-
-
 def _cosine_dirs(n, k, spp, rng):
     """Direction k of `spp` stratified cosine-weighted directions around each normal (M, 3)."""
     g = int(math.isqrt(spp))
@@ -132,7 +125,7 @@ def _cosine_dirs(n, k, spp, rng):
     u1 = (i + rng.random(len(n))) / g
     u2 = (j + rng.random(len(n))) / g
     r, phi = np.sqrt(u1), 2 * np.pi * u2
-    t1, t2 = _frame(n)
+    t1, t2 = synth.tangent_frame(n)
     return (r * np.cos(phi))[:, None] * t1 + (r * np.sin(phi))[:, None] * t2 + np.sqrt(1 - u1)[:, None] * n
 
 
