@@ -42,6 +42,7 @@
 //   SSILVB_SECTORS 0 cosine (default) | 1 uniform;   SSILVB_ROUNDING 0 round (default) | 1 ceil | 2 floor;
 //   SSILVB_BACKFACE 0 along the pixel's view vector (default) | 1 along the sample's view ray;
 //   SSILVB_THICKNESS_MODEL 0 constant (the paper) | 1 growing with distance (default);
+//   SSILVB_CONNECT 0 each sample alone (the paper) | 1 samples of one surface connected (default);
 //   SSILVB_VISIBILITY 0 bitmask (default) | 1 GTAO horizons | 2 HBIL (shaders/baselines/ set these);
 //   SSILVB_SKIP_FULLMASK, SSILVB_SKIP_NONEW, SSILVB_SKIP_TINY 1 (default) | 0 for measuring each skip.
 #ifndef SSILVB_TECHNIQUE

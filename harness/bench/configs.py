@@ -46,6 +46,7 @@ VARIANTS = {
     "backface-ray": {"SSILVB_BACKFACE": "1"},
     "thickness-constant": {"SSILVB_THICKNESS_MODEL": "0"},
     "mips-1": {"SSILVB_DEPTH_MIPS": "1"},
+    "connect-off": {"SSILVB_CONNECT": "0"},
     "fetchonly": {"SSILVB_FETCH_ONLY": "1"},
 }
 SKIPS = {"sky": "SSILVB_SKIP_SKY", "fullmask": "SSILVB_SKIP_FULLMASK", "nonew": "SSILVB_SKIP_NONEW",
@@ -72,7 +73,7 @@ def builtin() -> dict[str, Config]:
 
 
 DEFAULT_SET = ["low", "medium", "high", "ultra", "medium-half", "ao-medium", "gtao-medium", "hbil-medium",
-               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant",
+               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant", "medium-connect-off",
                "medium-fetchonly", "ao-medium-fetchonly", "medium-noskip-sky", "medium-noskip-fullmask",
                "medium-noskip-nonew", "medium-noskip-tiny"]
 

@@ -195,6 +195,7 @@ def full_cases() -> list[Case]:
                                   uniforms={"SSILVB_Quality": str(q)}))
     for variant in ({"SSILVB_SECTORS": "1"}, {"SSILVB_ROUNDING": "1"}, {"SSILVB_ROUNDING": "2"},
                     {"SSILVB_BACKFACE": "1"}, {"SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
+                    {"SSILVB_CONNECT": "0"},
                     {"SSILVB_VISIBILITY": "1"}, {"SSILVB_VISIBILITY": "2"}):
         name = "-".join(f"{k[7:].lower()}{v}" for k, v in variant.items())
         cases.append(Case(f"variant-{name}-special", *s, depth="special", colour="special", defines=variant))

@@ -33,8 +33,10 @@ def ao_of(res):
 
 @pytest.mark.parametrize("effect, defines", [
     (SSILVB, {}), (SSILVB, {"SSILVB_SECTORS": "1"}), (SSILVB, {"SSILVB_ROUNDING": "2"}),
-    (SSILVB, {"SSILVB_BACKFACE": "1"}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "0"}), (GTAO, {}), (HBIL, {}),
-], ids=["default", "uniform-sectors", "floor-rounding", "sample-ray-backface", "thickness-constant", "gtao", "hbil"])
+    (SSILVB, {"SSILVB_BACKFACE": "1"}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_CONNECT": "0"}),
+    (GTAO, {}), (HBIL, {}),
+], ids=["default", "uniform-sectors", "floor-rounding", "sample-ray-backface", "thickness-constant", "unconnected",
+        "gtao", "hbil"])
 def test_open_planes_are_unoccluded(gpu, effect, defines):
     """A plane under open sky has AO = 1 (within 0.01) away from the frame border, facing or tilted."""
     for scene in ("plane-facing", "plane-open"):
