@@ -7,8 +7,8 @@ A texture regresses when its mean absolute difference exceeds MEAN_TOLERANCE, or
 PIXEL_FRACTION of its pixels differ by more than PIXEL_TOLERANCE in any channel. The tolerances come from
 measurement on the bundled captures (README, "Regression"): runs are bit-identical on one driver; swapping
 the fast acos for the library one, as another driver's transcendentals would, moves a texture's mean by at
-most 4e-5 and its worst pixel by 0.035; one-line changes to the algorithm (thickness factor, first step,
-depth-mip offset, denoiser depth sigma) move means by 6e-4 to 8e-3.
+most 4e-5 and its worst pixel by 0.031; one-line changes to the algorithm (thickness factor, first step,
+depth-mip offset, denoiser depth sigma) move the most-changed texture's mean by 7e-4 to 1.7e-2.
 """
 from __future__ import annotations
 
