@@ -139,6 +139,21 @@ def cmd_capture_render(a) -> int:
     return 0
 
 
+def _noise(cap) -> str:
+    """The references' noise, from their per-pixel standard errors."""
+    import numpy as np
+    r = cap.references
+    if "ao" not in r or "ao_sigma" not in r:
+        return ""
+    s = r["ao"] >= 0
+    out = f"; AO sigma mean {r['ao_sigma'][s].mean():.4f}, max {r['ao_sigma'][s].max():.3f}"
+    if "indirect" in r and "indirect_sigma" in r:
+        mean = float(r["indirect"][s].mean())
+        rel = float(np.sqrt((r["indirect_sigma"][s].astype(np.float64) ** 2).mean())) / max(mean, 1e-12)
+        out += f"; indirect relative noise {100 * rel:.0f} %"
+    return out
+
+
 def cmd_capture_validate(a) -> int:
     from .capture import load_capture
     from .errors import CaptureError
@@ -147,7 +162,7 @@ def cmd_capture_validate(a) -> int:
         try:
             cap = load_capture(folder)
             refs = ", ".join(cap.references) or "no references"
-            print(f"{folder}: ok ({cap.width}x{cap.height}, {refs})")
+            print(f"{folder}: ok ({cap.width}x{cap.height}, {refs}){_noise(cap)}")
         except CaptureError as e:
             bad += 1
             print(f"{folder}: {e}", file=sys.stderr)
