@@ -206,7 +206,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 float thickness = prm.thickness;
   #else
                 // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big
-                // objects. Measured on the bundled captures: mean AO error 0.045 against 0.053 for constant.
+                // objects. Measured on the bundled captures: mean AO error 0.034 against 0.043 for constant.
                 float thickness = max(prm.thickness, 0.1 * Ps.z);
   #endif
   #if SSILVB_BACKFACE == 0
