@@ -73,13 +73,14 @@ def cmd_bench(a) -> int:
     configs = bench.resolve(a.configs)
     if not a.configs:
         print(f"bench: default configurations: {', '.join(c.name for c in configs)}")
-    records = bench.run_bench(caps, configs, a.repeat, a.device)
+    extras: dict = {}
+    records = bench.run_bench(caps, configs, a.repeat, a.device, extras=extras)
     print()
-    print(bench.markdown(records))
+    print(bench.markdown(records, extras))
     if a.json:
         _atomic(Path(a.json), lambda tmp: Path(tmp).write_text(json.dumps(records, indent=1) + "\n"))
     if a.markdown:
-        _atomic(Path(a.markdown), lambda tmp: Path(tmp).write_text(bench.markdown(records) + "\n"))
+        _atomic(Path(a.markdown), lambda tmp: Path(tmp).write_text(bench.markdown(records, extras) + "\n"))
     if a.plot:
         _atomic(Path(a.plot), lambda tmp: bench.pareto_plot(records, tmp))
     if a.roofline:

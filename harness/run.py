@@ -72,6 +72,10 @@ def collect_definitions(width: int, height: int, capture: Capture | None, preset
     """ReShade's macros < capture depth settings (global, as in ReShade.ini) < preset < explicit -D."""
     defs = fx.reshade_macros(width, height, 8 if modern_host else None)
     if capture is not None:
+        if capture.colour_encoding == "linear":  # an HDR back buffer: scRGB, 16-bit float (ReShade 5+)
+            defs["BUFFER_COLOR_SPACE"] = "2"
+            if modern_host:
+                defs["BUFFER_COLOR_BIT_DEPTH"] = "16"
         defs.update(capture.definitions())
     defs.update(preset_defs)
     defs.update({k: str(v) for k, v in defines.items()})

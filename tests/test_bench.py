@@ -56,7 +56,10 @@ def test_cli_writes_json(tmp_path, capsys):
     assert main(["bench", str(REPO / "captures" / "pole"), "--configs", "low", "--repeat", "1", "--json", str(out)]) == 0
     recs = json.loads(out.read_text())
     assert recs[0]["config"] == "low" and np.isfinite(recs[0]["total_ms"])
-    assert "| low |" in capsys.readouterr().out
+    assert recs[0]["error"]["gi_rel_rmse"] is not None  # the capture carries Mitsuba references
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.startswith("| low |"))
+    assert row.split("|")[8].strip() != "-"  # the within-radius indirect error
 
 
 def test_tune_writes_a_preset_that_loads(tmp_path):

@@ -72,3 +72,13 @@ def test_preset_applies(tmp_path, capsys):
                  str(p)]) == 2
     err = capsys.readouterr().err
     assert "p.ini:2: SSILVB_FovY = 400 is outside its range [5, 170]" in err
+
+
+def test_linear_captures_declare_an_hdr_back_buffer():
+    from harness.run import collect_definitions
+    cap = load_capture(REPO / "captures" / "emissive-patch")
+    assert cap.colour_encoding == "linear"
+    defs = collect_definitions(cap.width, cap.height, cap, {}, {})
+    assert defs["BUFFER_COLOR_SPACE"] == "2" and defs["BUFFER_COLOR_BIT_DEPTH"] == "16"
+    srgb = load_capture(REPO / "captures" / "pole")
+    assert collect_definitions(srgb.width, srgb.height, srgb, {}, {})["BUFFER_COLOR_SPACE"] == "1"

@@ -67,8 +67,20 @@ def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
             "nonew_samples": float(classes[..., 0].mean())}
 
 
+def _near(cap: Capture, cfg: Config, outputs: dict) -> dict:
+    """Indirect light against the within-radius reference: the method's own error, without the radius's.
+    Not part of the JSON records (their keys are fixed); the Markdown tables show it."""
+    if "indirect_near" not in cap.references or int(cfg.defines.get("SSILVB_FEATURES", "2")) < 2 or \
+            cfg.technique == "SSILVB_GTAO" or cfg.defines.get("SSILVB_FETCH_ONLY") == "1":
+        return {}
+    e = relative_errors(outputs[AO_OUTPUT[0]][..., :3], cap.references["indirect_near"])
+    return {"near_rel_rmse": e["gi_rel_rmse"], "near_bias": e["gi_bias"]}
+
+
 def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, device: str = "auto",
-              progress=print, skips: bool = True) -> list[dict]:
+              progress=print, skips: bool = True, extras: dict | None = None) -> list[dict]:
+    """One record per (capture, configuration). `extras`, when given, receives figures outside the record
+    schema, by (capture, configuration): the indirect-light error against the within-radius reference."""
     records = []
     rev = commit()
     with Device(device) as dev:
@@ -86,6 +98,8 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                     "skipped": _skipped(cap, cfg, dev) if skips else {},
                 }
                 records.append(rec)
+                if extras is not None:
+                    extras[(cap.name, cfg.name)] = _near(cap, cfg, res.outputs)
                 e = rec["error"]["ao_mae"]
                 progress(f"[{ci * len(configs) + ki + 1}/{total}] {cap.name} {cfg.name}: "
                          f"{rec['total_ms']:.2f} ms (min {rec['total_ms_min']:.2f}, max {rec['total_ms_max']:.2f})"
@@ -93,21 +107,25 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
     return records
 
 
-def markdown(records: list[dict]) -> str:
-    """One table per capture: configuration, total and slice-pass time, AO errors, skipped fractions."""
+def markdown(records: list[dict], extras: dict | None = None) -> str:
+    """One table per capture: configuration, total and slice-pass time, errors, skipped fractions (and, with
+    `extras`, the indirect-light error within the radius)."""
+    extras = extras or {}
     out = []
     for cap in dict.fromkeys(r["capture"] for r in records):
         rows = [r for r in records if r["capture"] == cap]
         r0 = rows[0]
         out.append(f"### {cap} ({r0['width']}x{r0['height']}, {r0['device']}, commit {r0['commit']})\n")
-        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias | FLIP | SSIM | skipped |")
-        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias | GI within radius: rel. RMSE, bias | FLIP | SSIM | skipped |")
+        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             e = r["error"]
             sk = ", ".join(f"{k} {v:.3f}" for k, v in r["skipped"].items() if v > 0)
+            x = extras.get((r["capture"], r["config"]), {})
+            near = f"{_f(x.get('near_rel_rmse'))}, {_f(x.get('near_bias'))}" if x else "-"
             out.append(f"| {r['config']} | {r['total_ms']:.2f} ({r['total_ms_min']:.2f}-{r['total_ms_max']:.2f}) "
                        f"| {r['passes'].get('Slices', float('nan')):.2f} | {_f(e['ao_mae'])} | {_f(e['ao_rmse'])} "
-                       f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
+                       f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {near} | {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
                        f"| {sk or '-'} |")
         out.append("")
     return "\n".join(out)

@@ -14,6 +14,8 @@ unoccluded ambient term (albedo x ambient radiance), plus emission. What the cap
                output estimates): the mean, over cosine-distributed directions, of the radiance the game
                presents at the first surface hit (the light the shader can see, now with true visibility
                and including what is off screen or hidden);
+  indirect_near  the same, from surfaces within the AO radius only: what a screen-space method with that
+               radius can gather at best, separating its own error from the radius's;
   ambient      the ambient term with its true (unbounded) visibility: albedo x ambient x sky visibility;
   final        the ground-truth frame in linear light: direct + occluded ambient + albedo x indirect + emission;
   normals, albedo   the G-buffer;
@@ -171,6 +173,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     ao_sum = np.zeros(len(S)); ao_sq = np.zeros(len(S))
     sky_sum = np.zeros(len(S))
     gi_sum = np.zeros((len(S), 3)); gi_sq = np.zeros((len(S), 3))
+    near_sum = np.zeros((len(S), 3))
     for k in range(spp):
         w = _cosine_dirs(Ns, k, spp, rng)
         th, nh, ah, eh = tr.hit(Ps, w)
@@ -186,6 +189,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
             rad[hitm] = presented(q, nq, ah[hitm], eh[hitm])
         gi_sum += rad
         gi_sq += rad * rad
+        near_sum += np.where((th < R)[:, None], rad, 0)
         if progress and (k + 1) % max(1, spp // 4) == 0:
             progress(f"capture render {scene['name']}: {k + 1}/{spp} directions")
 
@@ -213,6 +217,8 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         "ao_sigma": (per_pixel(ao_sigma, 1)[..., 0], {"rays": spp}),
         "indirect": (per_pixel(gi_mean, 3), {"rays": spp, "quantity": "normalised irradiance E/pi"}),
         "indirect_sigma": (per_pixel(gi_sigma, 3), {"rays": spp}),
+        "indirect_near": (per_pixel(near_sum / spp, 3), {"rays": spp, "radius": R,
+                                                          "quantity": "indirect from surfaces within radius"}),
         "ambient": (per_pixel(ambient_occ, 3), {"rays": spp}),
         "final": (final.reshape(height, width, 3).astype(np.float32), {"rays": spp, "encoding": "linear"}),
         "normals": (per_pixel(n[S], 3), {}),

@@ -51,6 +51,8 @@ def test_references_are_consistent(rendered):
     s = r["ao"] >= 0
     assert s.mean() > 0.5 and (r["ao"][s] <= 1).all()
     assert (r["indirect"][s] >= 0).all() and (r["indirect_sigma"][s] >= 0).all()
+    # The within-radius bounce is the same estimate over a subset of the hits.
+    assert (r["indirect_near"][s] <= r["indirect"][s] + 1e-3).all() and (r["indirect_near"][s] >= 0).all()
     # Ground truth = direct + occluded ambient + albedo x indirect: brighter than the presented frame's direct
     # part, and the presented frame (unoccluded ambient) is brighter than its occluded-ambient version.
     assert (r["ambient"][s] <= r["albedo"][s] * np.asarray(load_scene(SCENE_DIR / "demo-room.json")["ambient"]) + 1e-3).all()
