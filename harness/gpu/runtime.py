@@ -55,6 +55,7 @@ class _Image:
     memory: object = None
     view: object = None         # all mip levels: for sampling
     target_view: object = None  # mip 0: for rendering
+    mip_filter: int = 0         # blit filter for mip generation: linear where the format supports it
 
 
 @dataclass
@@ -135,6 +136,9 @@ class EffectRunner:
                 subresourceRange=_range(0, levels)), None)
         img.view = view(mips)
         img.target_view = view(1)
+        props = vk.vkGetPhysicalDeviceFormatProperties(self.dev.physical, fmt.vk_format)
+        linear = props.optimalTilingFeatures & vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
+        img.mip_filter = vk.VK_FILTER_LINEAR if linear else vk.VK_FILTER_NEAREST
         return img
 
     def _create_images(self) -> None:
@@ -442,14 +446,9 @@ class EffectRunner:
                                   dstSubresource=_layers(level),
                                   dstOffsets=[vk.VkOffset3D(x=0, y=0, z=0), vk.VkOffset3D(x=nw, y=nh, z=1)])
             vk.vkCmdBlitImage(cmd, img.image, vk.VK_IMAGE_LAYOUT_GENERAL, img.image, vk.VK_IMAGE_LAYOUT_GENERAL,
-                              1, [blit], self._mip_filter(img))
+                              1, [blit], img.mip_filter)
             _memory_barrier(cmd)
             w, h = nw, nh
-
-    def _mip_filter(self, img: _Image) -> int:
-        props = vk.vkGetPhysicalDeviceFormatProperties(self.dev.physical, img.fmt.vk_format)
-        linear = props.optimalTilingFeatures & vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
-        return vk.VK_FILTER_LINEAR if linear else vk.VK_FILTER_NEAREST
 
     def execute(self, repeat: int = 1, warmup: int = 0) -> list[dict[str, float]]:
         """Run the technique `warmup + repeat` times from the uploaded frame; returns per-pass GPU

@@ -208,7 +208,9 @@ def full_cases() -> list[Case]:
 
 
 def run_stress(cases: list[Case], out: Path, device: str = "auto", progress=print) -> list[tuple]:
-    """Every case: (case, problems, seconds). Failures are shrunk and written under `out`."""
+    """Every case: (case, problems, seconds). Failures are shrunk and written under `out`. CHECKS["n"] then
+    holds the invariant checks of this sweep (shrinking included)."""
+    CHECKS["n"] = 0
     results = []
     with Device(device) as dev:
         for i, case in enumerate(cases, 1):

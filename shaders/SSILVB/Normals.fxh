@@ -15,8 +15,9 @@
 #ifndef SSILVB_NORMAL_EDGE_ERROR
   #define SSILVB_NORMAL_EDGE_ERROR 0.002
 #endif
-// Below this error a side's two taps lie on one smooth surface (measured on the analytic sphere scenes of
-// tests/shaders/test_depth_normals.py: rim pixels err up to ~1 %, depth edges of 5 % and more are edges).
+// Below this error a side's two taps lie on one smooth surface: above the extrapolation error of curved
+// surfaces near their rim, below that of depth edges (tests/shaders/test_depth_normals.py holds the
+// resulting normals to 1 degree on analytic spheres, planes and creases).
 #ifndef SSILVB_NORMAL_SMOOTH_ERROR
   #define SSILVB_NORMAL_SMOOTH_ERROR 0.05
 #endif
