@@ -260,6 +260,18 @@ def find_captures(root: str | Path) -> list[Path]:
 # -------------------------------------------------------------------------------------------------------------
 # Writing
 
+def round_mantissa(a: np.ndarray, bits: int) -> np.ndarray:
+    """`a` rounded to `bits` bits of mantissa (half floats hold 10). Noisy references are stored this way: a
+    relative step of 2^-bits far below their own noise costs nothing in accuracy, and the zeroed low bits
+    make them compress (8 bits: steps of 0.4 %, against references with noise of 1 % and more; the 960x540
+    captures shrink by about a third)."""
+    a = np.asarray(a, np.float32)
+    u = a.view(np.uint32).astype(np.uint64)
+    drop = 23 - bits
+    u = ((u + (1 << (drop - 1))) >> drop) << drop  # round half up on the magnitude (sign bit untouched)
+    return u.astype(np.uint32).view(np.float32).reshape(a.shape)
+
+
 def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, camera: dict,
                   reshade_depth: dict, colour_encoding: str = "srgb", description: str = "",
                   overwrite: bool = False, references: dict | None = None) -> Path:

@@ -20,7 +20,10 @@ unoccluded ambient term (albedo x ambient radiance), plus emission. What the cap
   final        the ground-truth frame in linear light: direct + occluded ambient + albedo x indirect + emission;
   normals, albedo   the G-buffer;
   ao_sigma, indirect_sigma   the standard error of each pixel's estimate, for statistical tolerances.
-Directions are stratified (Malley's method over a jittered grid), `spp` of them per pixel.
+Directions are stratified (Malley's method over a jittered grid), `spp` of them per pixel; the light of
+emissive boxes and spheres is also sampled on the emitters and combined by multiple importance sampling
+(_Lights). Standard errors come from collapsed pairs of strata, and the noisy references keep 8 bits of
+mantissa (format.round_mantissa), which a 5 % noise does not notice and the compressor does.
 """
 from __future__ import annotations
 
@@ -29,14 +32,15 @@ import os
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CaptureError
 from . import synth
-from .format import write_capture
-from .scene import Box, Plane, load_scene
+from .format import round_mantissa, write_capture
+from .scene import Box, Plane, Sphere, load_scene
 
 MITSUBA = ("mitsuba==3.9.1", "drjit==1.5.0")
 
@@ -100,42 +104,174 @@ class _Tracer:
 
     def _ray(self, o, d, maxt):
         mi = self.mi
-        return mi.Ray3f(mi.Point3f(*[mi.Float(np.ascontiguousarray(o[:, i], np.float32)) for i in range(3)]),
-                        mi.Vector3f(*[mi.Float(np.ascontiguousarray(d[:, i], np.float32)) for i in range(3)]),
-                        mi.Float(np.ascontiguousarray(np.broadcast_to(np.minimum(maxt, 1e30), (len(o),)), np.float32)))
+        col = lambda a, i: mi.Float(np.ascontiguousarray(a[:, i], np.float32))  # noqa: E731
+        ray = mi.Ray3f(mi.Point3f(*[col(o, i) for i in range(3)]), mi.Vector3f(*[col(d, i) for i in range(3)]))
+        # (Ray3f's third positional argument is the time, not maxt: set maxt by name.)
+        ray.maxt = mi.Float(np.ascontiguousarray(np.broadcast_to(np.minimum(maxt, 3e38), (len(o),)), np.float32))
+        return ray
 
     def hit(self, o, d):
         """(t, normal, albedo, emission) of the nearest surface; t = inf on a miss."""
+        import drjit as dr
         si = self.scene.ray_intersect(self._ray(o, d, np.inf))
-        valid = np.array(si.is_valid())
-        t = np.where(valid, np.array(si.t), np.inf)
-        n = np.stack([np.array(si.n.x), np.array(si.n.y), np.array(si.n.z)], -1)
+        valid = si.is_valid()
         alb = si.bsdf().eval_diffuse_reflectance(si, valid)
         emi = si.emitter(self.scene).eval(si, valid)
+        # One kernel for everything: converting the lazy arrays one by one re-traced the rays for each.
+        dr.eval(valid, si.t, si.n, alb, emi)
+        valid = np.array(valid)
         as_np = lambda c: np.stack([np.array(c.x), np.array(c.y), np.array(c.z)], -1)  # noqa: E731
+        t = np.where(valid, np.array(si.t), np.inf)
         mask = valid[:, None]
-        return t, n, np.where(mask, as_np(alb), 0), np.where(mask, as_np(emi), 0)
+        return t, as_np(si.n), np.where(mask, as_np(alb), 0), np.where(mask, as_np(emi), 0)
 
     def visible(self, o, d, maxt=np.inf):
         return ~np.array(self.scene.ray_test(self._ray(o, d, maxt)))
 
 
-def _cosine_dirs(n, k, spp, rng):
-    """Direction k of `spp` stratified cosine-weighted directions around each normal (M, 3)."""
-    g = int(math.isqrt(spp))
-    i, j = k // g, k % g
-    u1 = (i + rng.random(len(n))) / g
-    u2 = (j + rng.random(len(n))) / g
-    r, phi = np.sqrt(u1), 2 * np.pi * u2
-    t1, t2 = synth.tangent_frame(n)
-    return (r * np.cos(phi))[:, None] * t1 + (r * np.sin(phi))[:, None] * t2 + np.sqrt(1 - u1)[:, None] * n
+class _Lights:
+    """Light sampling for emissive boxes and spheres, combined with the cosine-distributed rays by multiple
+    importance sampling (Veach and Guibas 1995, balance heuristic). Cosine rays alone rarely hit a small emitter
+    (the emissive patch's indirect light had 89 % relative noise at 400 directions); light samples alone blow
+    up where a surface touches an emitter (1/r^2). With the balance heuristic both estimators of an emitter's
+    contribution become Le p_cos / (p_cos + p_light): bounded by its radiance.
+
+    Light samples: points on the faces of a box that the shading point is in front of, a face chosen in
+    proportion to its area; directions uniform in the cone a sphere subtends (pbrt 4th ed., section 6.2.4).
+    Emissive planes are infinite: their emission stays with the cosine rays (p_light = 0)."""
+
+    def __init__(self, objects):
+        self.boxes, self.spheres = [], []
+        for o in objects:
+            if not any(o.emission):
+                continue
+            e = np.asarray(o.emission, float)
+            if isinstance(o, Box):
+                lo, hi = np.asarray(o.lo, float), np.asarray(o.hi, float)
+                faces = []
+                for axis in range(3):
+                    a, b = (axis + 1) % 3, (axis + 2) % 3
+                    ea, eb = np.zeros(3), np.zeros(3)
+                    ea[a], eb[b] = hi[a] - lo[a], hi[b] - lo[b]
+                    for side, corner in ((-1.0, lo), (1.0, hi)):
+                        origin = lo.copy()
+                        origin[axis] = corner[axis]
+                        n = np.zeros(3)
+                        n[axis] = side
+                        faces.append((origin, ea, eb, n, float(np.linalg.norm(ea) * np.linalg.norm(eb))))
+                self.boxes.append((faces, e))
+            elif isinstance(o, Sphere):
+                self.spheres.append((np.asarray(o.centre, float), float(o.radius), e))
+
+    def __bool__(self):
+        return bool(self.boxes or self.spheres)
+
+    @staticmethod
+    def _facing(faces, P):
+        """Area of each face (M, 6) that points P are in front of (0 for the others)."""
+        return np.stack([np.where((P - f[0]) @ f[3] > 1e-3, f[4], 0.0) for f in faces], -1)
+
+    def pdf(self, P, q):
+        """The light sampler's solid-angle density, seen from P (M, 3), of the emitter point q (M, 3) that a
+        cosine ray hit; 0 where q is on no sampled emitter."""
+        out = np.zeros(len(P))
+        v = q - P
+        r2 = (v * v).sum(-1)
+        w = v / np.sqrt(np.maximum(r2, 1e-30))[:, None]
+        for faces, _ in self.boxes:
+            lo, hi = faces[0][0], faces[-1][0] + faces[-1][1] + faces[-1][2]
+            eps = 1e-4 * max(1.0, float(np.abs(hi - lo).max()))
+            on = np.all((q >= lo - eps) & (q <= hi + eps), -1)
+            if not on.any():
+                continue
+            # The face q lies on: the one whose plane it is nearest to.
+            dist = np.stack([np.abs((q - f[0]) @ f[3]) for f in faces], -1)
+            face = dist.argmin(-1)
+            area = self._facing(faces, P)
+            W = area.sum(-1)
+            nf = np.stack([f[3] for f in faces])[face]
+            cos_y = -(nf * w).sum(-1)
+            ok = on & (np.take_along_axis(area, face[:, None], -1)[:, 0] > 0) & (cos_y > 0)
+            out = np.where(ok, r2 / np.maximum(cos_y * W, 1e-30), out)
+        for c, R, _ in self.spheres:
+            d = np.linalg.norm(c - P, axis=-1)
+            on = np.abs(np.linalg.norm(q - c, axis=-1) - R) < 1e-4 * max(1.0, R)
+            cos_max = np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))
+            ok = on & (d > R * (1 + 1e-6))
+            out = np.where(ok, 1 / np.maximum(2 * np.pi * (1 - cos_max), 1e-30), out)
+        return out
+
+    def sample(self, tr, P, N, u1, u2, radius):
+        """(emission estimate, its part from within `radius`) at points P (M, 3) with normals N, one sample of
+        every emitter per call, stratified by the caller's (u1, u2)."""
+        total = np.zeros((len(P), 3))
+        near = np.zeros((len(P), 3))
+        for faces, e in self.boxes:
+            # Only faces the point is in front of can send it light.
+            w = self._facing(faces, P)  # (M, 6)
+            W = w.sum(-1)
+            cum = np.cumsum(w, -1)
+            pick = np.minimum((u1[:, None] * W[:, None] >= cum).sum(-1), 5)
+            lo_cum = np.where(pick > 0, np.take_along_axis(cum, np.maximum(pick - 1, 0)[:, None], -1)[:, 0], 0)
+            wf = np.take_along_axis(w, pick[:, None], -1)[:, 0]
+            s = np.clip((u1 * W - lo_cum) / np.maximum(wf, 1e-30), 0, 1)  # u1 re-used within the face
+            origin = np.stack([f[0] for f in faces])[pick]
+            ea = np.stack([f[1] for f in faces])[pick]
+            eb = np.stack([f[2] for f in faces])[pick]
+            nf = np.stack([f[3] for f in faces])[pick]
+            y = origin + s[:, None] * ea + u2[:, None] * eb
+            self._add(tr, P, N, y, nf, W, e, radius, total, near, W > 0)
+        for c, R, e in self.spheres:
+            to_c = c - P
+            d = np.linalg.norm(to_c, axis=-1)
+            ok = d > R * (1 + 1e-6)
+            axis = to_c / np.maximum(d, 1e-30)[:, None]
+            cos_max = np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))
+            cos_t = 1 - u1 * (1 - cos_max)
+            sin_t = np.sqrt(np.maximum(0, 1 - cos_t ** 2))
+            t1, t2 = synth.tangent_frame(axis)
+            phi = 2 * np.pi * u2
+            w = (sin_t * np.cos(phi))[:, None] * t1 + (sin_t * np.sin(phi))[:, None] * t2 + cos_t[:, None] * axis
+            t = d * cos_t - np.sqrt(np.maximum(0, R * R - (d * sin_t) ** 2))
+            y = P + w * t[:, None]
+            ny = (y - c) / R
+            # Solid-angle pdf 1 / (2 pi (1 - cos_max)) turned into an area weight: dA = r^2 / cos' dw.
+            weight = 2 * np.pi * (1 - cos_max) * t ** 2 / np.maximum(-(ny * w).sum(-1), 1e-12)
+            self._add(tr, P, N, y, ny, weight, e, radius, total, near, ok)
+        return total, near
+
+    @staticmethod
+    def _add(tr, P, N, y, ny, inv_pdf_area, e, radius, total, near, ok):
+        v = y - P
+        r = np.linalg.norm(v, axis=-1)
+        w = v / np.maximum(r, 1e-30)[:, None]
+        cos_p = (N * w).sum(-1)
+        cos_y = -(ny * w).sum(-1)
+        ok = ok & (cos_p > 0) & (cos_y > 0) & (r > 1e-6)
+        if not ok.any():
+            return
+        idx = np.flatnonzero(ok)
+        vis = tr.visible(P[idx], w[idx], r[idx] * (1 - 1e-4))
+        idx = idx[vis]
+        # Balance heuristic: Le cos/pi / (p_light + p_cos), with p_light = r^2 / (cos' x area weight).
+        p_cos = cos_p[idx] / np.pi
+        p_light = r[idx] ** 2 / (cos_y[idx] * inv_pdf_area[idx])
+        g = p_cos / (p_cos + p_light)
+        total[idx] += g[:, None] * e
+        inr = r[idx] < radius
+        near[idx[inr]] += g[inr, None] * e
 
 
 def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out: str | Path | None = None,
-           overwrite: bool = False, seed: int = 7, progress=print) -> Path:
+           overwrite: bool = False, seed: int = 7, progress=print, light_sampling: bool = True) -> Path:
+    """Render `scene_path` at width x height with `spp` directions per pixel into the capture folder `out`
+    (default: captures/<scene name>). `light_sampling=False` finds emitters by cosine rays alone (a check
+    of the light sampler: both are unbiased)."""
     scene = load_scene(scene_path)
-    if int(math.isqrt(spp)) ** 2 != spp:
-        raise CaptureError(f"--spp must be a square number (stratified directions), got {spp}")
+    g = int(math.isqrt(spp)) if spp > 0 else 0
+    if g * g != spp or g % 2:
+        raise CaptureError(f"--spp must be the square of an even number (stratified directions in pairs of "
+                           f"strata, e.g. 64, 256, 1024), got {spp}")
     mi = ensure_mitsuba()
     objects = scene["objects"]
     tr = _Tracer(mi, objects)
@@ -167,31 +303,62 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     colour_lin = np.where(surf[:, None], direct + alb * A + emi, A)  # the sky shows the ambient radiance
 
     # Hemisphere estimates at every surface pixel: AO within the radius, sky visibility, one bounce.
+    # Direction k of spp = g^2 lies in cell (k // g, k % g) of a jittered grid over the unit square, mapped
+    # to cosine-weighted directions (Malley's method). The standard error of a stratified mean is estimated by
+    # collapsing pairs of neighbouring strata, (k, k + 1) for even k % g: Var = sum over pairs (x_a - x_b)^2
+    # / spp^2 (Cochran, Sampling Techniques, 3rd ed., section 5A.12). It is slightly conservative, where the
+    # i.i.d. formula overstated the noise of these stratified estimates by 1.3 to 3 times.
     S = np.flatnonzero(surf)
     Ps, Ns = P[S] + n[S] * 1e-4, n[S]
+    T1, T2 = synth.tangent_frame(Ns)
     R = scene["ao_radius"]
-    ao_sum = np.zeros(len(S)); ao_sq = np.zeros(len(S))
+    lights = _Lights(objects if light_sampling else [])
+    g = int(math.isqrt(spp))
+    ao_sum = np.zeros(len(S)); ao_pair = np.zeros(len(S))
     sky_sum = np.zeros(len(S))
-    gi_sum = np.zeros((len(S), 3)); gi_sq = np.zeros((len(S), 3))
+    gi_sum = np.zeros((len(S), 3)); gi_pair = np.zeros((len(S), 3))
     near_sum = np.zeros((len(S), 3))
+    ao_prev = gi_prev = None
+    started = time.monotonic()
     for k in range(spp):
-        w = _cosine_dirs(Ns, k, spp, rng)
+        i, j = divmod(k, g)
+        u1 = (i + rng.random(len(S))) / g
+        u2 = (j + rng.random(len(S))) / g
+        r, phi = np.sqrt(u1), 2 * np.pi * u2
+        w = (r * np.cos(phi))[:, None] * T1 + (r * np.sin(phi))[:, None] * T2 + np.sqrt(1 - u1)[:, None] * Ns
         th, nh, ah, eh = tr.hit(Ps, w)
         ao = (th >= R).astype(float)
-        ao_sum += ao
-        ao_sq += ao * ao
         sky_sum += ~np.isfinite(th)
         rad = np.zeros((len(S), 3))
         hitm = np.isfinite(th)
         if hitm.any():
             q = Ps[hitm] + w[hitm] * th[hitm, None]
             nq = np.where((np.einsum("ij,ij->i", nh[hitm], w[hitm]) > 0)[:, None], -nh[hitm], nh[hitm])
-            rad[hitm] = presented(q, nq, ah[hitm], eh[hitm])
+            e_hit = eh[hitm]
+            if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
+                p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
+                e_hit = e_hit * (p_cos / (p_cos + lights.pdf(Ps[hitm], q)))[:, None]
+            rad[hitm] = presented(q, nq, ah[hitm], e_hit)
+        rad_near = np.where((th < R)[:, None], rad, 0)
+        if lights:
+            # The light sample reuses this direction's stratum, with its own jitter.
+            lu1 = (i + rng.random(len(S))) / g
+            lu2 = (j + rng.random(len(S))) / g
+            e_all, e_near = lights.sample(tr, Ps, Ns, lu1, lu2, R)
+            rad += e_all
+            rad_near += e_near
+        ao_sum += ao
         gi_sum += rad
-        gi_sq += rad * rad
-        near_sum += np.where((th < R)[:, None], rad, 0)
-        if progress and (k + 1) % max(1, spp // 4) == 0:
-            progress(f"capture render {scene['name']}: {k + 1}/{spp} directions")
+        near_sum += rad_near
+        if j % 2 == 0:
+            ao_prev, gi_prev = ao, rad
+        else:
+            ao_pair += (ao - ao_prev) ** 2
+            gi_pair += (rad - gi_prev) ** 2
+        if progress and (k + 1) % max(1, spp // 8) == 0:
+            el = time.monotonic() - started
+            progress(f"capture render {scene['name']}: {k + 1}/{spp} directions, {el:.0f} s, "
+                     f"about {el * (spp - k - 1) / (k + 1):.0f} s left")
 
     def per_pixel(vals, channels):
         img = np.full((width * height, channels), -1.0, np.float32)
@@ -199,9 +366,9 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         return img.reshape(height, width, channels)
 
     ao_mean = ao_sum / spp
-    ao_sigma = np.sqrt(np.maximum(ao_sq / spp - ao_mean ** 2, 0) / spp)
+    ao_sigma = np.sqrt(ao_pair) / spp
     gi_mean = gi_sum / spp
-    gi_sigma = np.sqrt(np.maximum(gi_sq / spp - gi_mean ** 2, 0) / spp)
+    gi_sigma = np.sqrt(gi_pair) / spp
     ambient_occ = alb[S] * A * (sky_sum / spp)[:, None]
     final = colour_lin.copy()
     final[S] = direct[S] + ambient_occ + alb[S] * gi_mean + emi[S]
@@ -212,15 +379,18 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     if enc == "srgb":
         c = np.clip(colour, 0, 1)
         colour = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+    # Values with noise of 1 % and more keep 8 bits of mantissa, noise estimates 6 (format.round_mantissa).
+    V, E = {"mantissa_bits": 8}, {"mantissa_bits": 6}
+    q8 = lambda a: round_mantissa(a, 8)  # noqa: E731
     refs = {
         "ao": (per_pixel(ao_mean, 1)[..., 0], {"radius": R, "rays": spp}),
-        "ao_sigma": (per_pixel(ao_sigma, 1)[..., 0], {"rays": spp}),
-        "indirect": (per_pixel(gi_mean, 3), {"rays": spp, "quantity": "normalised irradiance E/pi"}),
-        "indirect_sigma": (per_pixel(gi_sigma, 3), {"rays": spp}),
-        "indirect_near": (per_pixel(near_sum / spp, 3), {"rays": spp, "radius": R,
-                                                          "quantity": "indirect from surfaces within radius"}),
-        "ambient": (per_pixel(ambient_occ, 3), {"rays": spp}),
-        "final": (final.reshape(height, width, 3).astype(np.float32), {"rays": spp, "encoding": "linear"}),
+        "ao_sigma": (round_mantissa(per_pixel(ao_sigma, 1)[..., 0], 6), {"rays": spp, **E}),
+        "indirect": (q8(per_pixel(gi_mean, 3)), {"rays": spp, "quantity": "normalised irradiance E/pi", **V}),
+        "indirect_sigma": (round_mantissa(per_pixel(gi_sigma, 3), 6), {"rays": spp, **E}),
+        "indirect_near": (q8(per_pixel(near_sum / spp, 3)), {"rays": spp, "radius": R,
+                                                              "quantity": "indirect from surfaces within radius", **V}),
+        "ambient": (q8(per_pixel(ambient_occ, 3)), {"rays": spp, **V}),
+        "final": (q8(final.reshape(height, width, 3)), {"rays": spp, "encoding": "linear", **V}),
         "normals": (per_pixel(n[S], 3), {}),
         "albedo": (per_pixel(alb[S], 3), {}),
     }

@@ -76,3 +76,52 @@ def test_bad_scene_descriptions(tmp_path, change, message):
     with pytest.raises(CaptureError) as e:
         load_scene(p)
     assert message in str(e.value) and "bad.json" in str(e.value)
+
+
+EMITTERS = {
+    "description": "an emissive box and an emissive sphere above a floor, in front of a wall",
+    "camera": {"fov_y_degrees": 60.0, "near": 0.1, "far": 100.0}, "depth": "reversed", "colour_encoding": "linear",
+    "sun": {"direction": [-0.4, 0.8, -0.45], "irradiance": [1.0, 1.0, 1.0]}, "ambient": [0.05, 0.05, 0.05],
+    "ao_radius": 1.5,
+    "objects": [
+        {"type": "plane", "normal": [0, 1, 0], "offset": -1.0, "albedo": [0.5, 0.5, 0.5]},
+        {"type": "plane", "normal": [0, 0, -1], "offset": -6.0, "albedo": [0.6, 0.6, 0.6]},
+        {"type": "box", "lo": [-1.2, -1.0, 4.0], "hi": [-0.6, -0.9, 4.6], "emission": [20.0, 15.0, 8.0]},
+        {"type": "sphere", "centre": [0.9, -0.6, 4.5], "radius": 0.25, "emission": [10.0, 12.0, 20.0]},
+    ],
+}
+
+
+def test_light_sampling_agrees_with_cosine_rays_alone(tmp_path):
+    """Multiple importance sampling of the emitters changes the noise, not the mean: against cosine rays alone
+    with 4x the directions, the mean indirect light agrees within its standard error, and the noise drops."""
+    scene = tmp_path / "emitters.json"
+    scene.write_text(json.dumps(EMITTERS))
+    w, h = 32, 18
+    mis = load_capture(render(scene, w, h, spp=64, out=tmp_path / "mis", progress=None))
+    cos = load_capture(render(scene, w, h, spp=256, out=tmp_path / "cos", progress=None, light_sampling=False))
+    s = mis.references["ao"] >= 0
+    for name in ("indirect", "indirect_near"):
+        a, b = mis.references[name][s].astype(float), cos.references[name][s].astype(float)
+        se = np.sqrt(((mis.references["indirect_sigma"][s].astype(float) ** 2).sum(0)
+                      + (cos.references["indirect_sigma"][s].astype(float) ** 2).sum(0))) / s.sum()
+        assert (np.abs(a.mean(0) - b.mean(0)) < 4 * se + 2e-3 * b.mean(0)).all(), (name, a.mean(0), b.mean(0), se)
+    rel = lambda c: np.sqrt((c.references["indirect_sigma"][s].astype(float) ** 2).mean()) / c.references["indirect"][s].mean()  # noqa: E731
+    assert rel(mis) < 0.5 * rel(cos)  # with a quarter of the directions
+
+
+def test_standard_errors_are_honest(tmp_path):
+    """Two renders with different seeds differ as their reported standard errors say: the collapsed-strata
+    estimate is conservative (at least the measured noise) but not loose by more than 2.5x."""
+    a, b = (load_capture(render(SCENE_DIR / "demo-room.json", W, H, spp=64, out=tmp_path / str(seed), seed=seed,
+                                progress=None)) for seed in (1, 2))
+    s = a.references["ao"] >= 0
+    for name in ("ao", "indirect"):
+        measured = np.sqrt(((a.references[name][s].astype(float) - b.references[name][s]) ** 2).mean() / 2)
+        reported = np.sqrt((a.references[f"{name}_sigma"][s].astype(float) ** 2).mean())
+        assert measured <= reported <= 2.5 * measured, (name, measured, reported)
+
+
+def test_spp_must_pair_strata(tmp_path):
+    with pytest.raises(CaptureError, match="square of an even number"):
+        render(SCENE_DIR / "demo-room.json", 8, 8, spp=25, out=tmp_path / "x", progress=None)
