@@ -141,7 +141,8 @@ def cmd_capture_render(a) -> int:
 
 
 def _noise(cap) -> str:
-    """The references' noise, from their per-pixel standard errors."""
+    """The references' noise, from their per-pixel standard errors (the targets for bench-size captures:
+    AO sigma <= 0.01, indirect relative noise <= 5 %)."""
     import numpy as np
     r = cap.references
     if "ao" not in r or "ao_sigma" not in r:
@@ -151,7 +152,7 @@ def _noise(cap) -> str:
     if "indirect" in r and "indirect_sigma" in r:
         mean = float(r["indirect"][s].mean())
         rel = float(np.sqrt((r["indirect_sigma"][s].astype(np.float64) ** 2).mean())) / max(mean, 1e-12)
-        out += f"; indirect relative noise {100 * rel:.0f} %"
+        out += f"; indirect mean {mean:.4f}, relative noise {100 * rel:.1f} %"
     return out
 
 
@@ -168,6 +169,18 @@ def cmd_capture_validate(a) -> int:
             bad += 1
             print(f"{folder}: {e}", file=sys.stderr)
     return EXIT_ERROR if bad else 0
+
+
+def cmd_capture_crosscheck(a) -> int:
+    from .capture.crosscheck import crosscheck
+    bad = 0
+    for folder in a.captures:
+        print(f"{folder}: Embree against the capture's references ({a.spp} directions at one pixel in "
+              f"{a.stride}x{a.stride})", file=sys.stderr)
+        for agreement in crosscheck(folder, a.scene, a.stride, a.spp):
+            print(f"{folder}: {agreement}")
+            bad += not agreement.agrees
+    return 1 if bad else 0
 
 
 def cmd_capture_import(a) -> int:
@@ -246,6 +259,13 @@ def build_parser() -> argparse.ArgumentParser:
     cr.add_argument("--out", help="capture folder to write (default: captures/SCENE)")
     cr.add_argument("--overwrite", action="store_true", help="replace an existing capture")
     cr.set_defaults(func=cmd_capture_render)
+    cc = cap.add_parser("crosscheck", help="recompute a rendered capture's AO and indirect references with Embree "
+                                           "and test that they agree within their noise")
+    cc.add_argument("captures", nargs="+", help="capture folders rendered from captures/scenes/<folder name>.json")
+    cc.add_argument("--scene", help="the scene description (default: captures/scenes/<folder name>.json)")
+    cc.add_argument("--stride", type=int, default=2, help="check every STRIDE-th pixel in each direction")
+    cc.add_argument("--spp", type=int, default=256, help="directions per pixel (the square of an even number)")
+    cc.set_defaults(func=cmd_capture_crosscheck)
     ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
     ci.add_argument("source", choices=["frame-capture", "seri14", "reshade-cv"])
     ci.add_argument("--depth", required=True, help="the depth file (EXR, TIFF or .npy)")
