@@ -2,7 +2,7 @@
 
     from harness import load_capture, compile_effect, run_effect
     cap = load_capture("captures/demo-room")
-    result = run_effect(cap, preset="presets/Default.ini", uniforms={"SSILVB_DebugView": "2"})
+    result = run_effect(cap, preset="presets/Medium.ini", uniforms={"SSILVB_DebugView": "2"})
     result.outputs["SSILVB_NormalsTex"]   # (H, W, 4) float32
     result.pass_ms                        # {"ViewDepth": ..., "Normals": ..., "Output": ...} medians
 
@@ -12,6 +12,7 @@ definitions and uniform values.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import statistics
@@ -82,16 +83,35 @@ def collect_definitions(width: int, height: int, capture: Capture | None, preset
     return defs
 
 
+_COMPILED: dict = {}  # (effect, definitions, technique, include dirs, sources' fingerprint) -> Compiled
+_COMPILED_MAX = 64
+
+
 def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, height: int = 1080,
                    definitions: dict | None = None, technique: str | None = None,
                    include_dirs: list | None = None) -> Compiled:
-    """Preprocess, parse and compile every entry point of a technique (SPIR-V cached). Includes resolve
-    against the effect's folder, then `include_dirs` (default: this repository's shaders/)."""
+    """Preprocess, parse and compile every entry point of a technique (SPIR-V cached on disk). Includes resolve
+    against the effect's folder, then `include_dirs` (default: this repository's shaders/). Within one process
+    the whole result is reused while the definitions and every source file (by size and modification time)
+    are unchanged: the bench and stress run one effect over many captures, and preprocessing alone took
+    about 50 ms per run."""
     t0 = time.perf_counter()
     defs = definitions if definitions is not None else fx.reshade_macros(width, height)
-    effect = fx.load_effect(effect_path, defs, INCLUDE_DIRS if include_dirs is None else include_dirs)
+    dirs = INCLUDE_DIRS if include_dirs is None else include_dirs
+    path = Path(effect_path).resolve()
+    key = (str(path), tuple(sorted(defs.items())), technique, tuple(str(d) for d in dirs),
+           fx.source_fingerprint([path.parent, *dirs]) if path.is_file() else None)
+    hit = _COMPILED.get(key)
+    if hit is not None:
+        modules = {k: dataclasses.replace(m, cached=True) for k, m in hit.modules.items()}
+        return Compiled(hit.effect, modules, defs, (time.perf_counter() - t0) * 1e3)
+    effect = fx.load_effect(effect_path, defs, dirs)
     modules = fx.compile_technique(effect, technique)
-    return Compiled(effect, modules, defs, (time.perf_counter() - t0) * 1e3)
+    result = Compiled(effect, modules, defs, (time.perf_counter() - t0) * 1e3)
+    if len(_COMPILED) >= _COMPILED_MAX:
+        _COMPILED.pop(next(iter(_COMPILED)))
+    _COMPILED[key] = result
+    return result
 
 
 def parse_uniform_value(u: fx.Uniform, text: str, where: str) -> list:

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from .hlsl import Module, compile_technique, emit
 from .parse import Effect, Pass, Sampler, Technique, Texture, Uniform, parse
-from .preprocess import Preprocessed, preprocess, reshade_macros
+from .preprocess import Preprocessed, preprocess, reshade_macros, source_fingerprint
 
 
 def load_effect(path: str | Path, definitions: dict[str, str], include_dirs=()) -> Effect:
@@ -17,4 +17,4 @@ def load_effect(path: str | Path, definitions: dict[str, str], include_dirs=()) 
 
 
 __all__ = ["Effect", "Module", "Pass", "Preprocessed", "Sampler", "Technique", "Texture", "Uniform",
-           "compile_technique", "emit", "load_effect", "parse", "preprocess", "reshade_macros"]
+           "compile_technique", "emit", "load_effect", "parse", "preprocess", "reshade_macros", "source_fingerprint"]

@@ -71,6 +71,21 @@ def check_definitions(defs: dict[str, str], origin: str) -> None:
             raise FxError(f"invalid value {v!r} for preprocessor definition {k}", origin)
 
 
+def source_fingerprint(roots) -> tuple:
+    """(path, size, modification time) of every source file `preprocess` would stage from `roots`: equal
+    fingerprints mean equal sources, so a preprocessed and parsed effect can be reused."""
+    out = []
+    for root in roots:
+        for dirpath, dirnames, filenames in os.walk(root):
+            dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+            for name in sorted(filenames):
+                src = Path(dirpath) / name
+                if src.suffix.lower() in _SOURCE_SUFFIXES and not src.is_symlink():
+                    st = src.stat()
+                    out.append((str(src), st.st_size, st.st_mtime_ns))
+    return tuple(out)
+
+
 def _stage(root: Path, dest: Path) -> None:
     """Copy the source files under `root` into `dest`, escaping backslashes inside string literals."""
     total = 0

@@ -155,3 +155,25 @@ def test_direct3d9_is_refused_with_a_clear_error():
     defs = {**fx.reshade_macros(64, 36), "__RENDERER__": "0x9300"}
     with pytest.raises(FxError, match=r"Host\.fxh:\d+: '#error' : SSILVB needs integer operations"):
         fx.load_effect(DEFAULT_EFFECT, defs, [DEFAULT_EFFECT.parent])
+
+
+def test_an_unchanged_effect_is_reused_in_process(tmp_path, monkeypatch):
+    """compile_effect preprocesses an effect once per process and set of definitions; editing any source
+    file (new size or modification time) makes it preprocess again."""
+    import shutil
+    from harness import run
+    src = tmp_path / "fx"
+    shutil.copytree(DEFAULT_EFFECT.parent, src)
+    calls = []
+    real = fx.preprocess
+    monkeypatch.setattr(fx, "load_effect", lambda *a, **k: calls.append(1) or fx.parse(real(Path(a[0]), a[1], list(a[2])), str(a[0])))
+    defs = fx.reshade_macros(96, 54)
+    first = run.compile_effect(src / "SSILVB.fx", definitions=defs)
+    second = run.compile_effect(src / "SSILVB.fx", definitions=defs)
+    assert len(calls) == 1 and second.effect is first.effect and second.cached
+    run.compile_effect(src / "SSILVB.fx", definitions={**defs, "SSILVB_HALF_RES": "1"})
+    assert len(calls) == 2
+    inc = src / "SSILVB" / "Bitmask.fxh"
+    inc.write_text(inc.read_text() + "\n// edited\n")
+    third = run.compile_effect(src / "SSILVB.fx", definitions=defs)
+    assert len(calls) == 3 and third.effect is not first.effect
