@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 DEB_PACKAGES := mesa-vulkan-drivers libvulkan1 vulkan-tools glslang-tools spirv-tools spirv-cross vulkan-validationlayers \
   vkbasalt xvfb libllvm19
 
-.PHONY: demo test package deps debs venv clean
+.PHONY: demo test package captures deps debs venv clean
 
 deps: debs venv
 
@@ -46,6 +46,22 @@ demo: deps
 
 test: deps
 	$(PY) -m pytest -q
+
+# Re-render every bundled capture from captures/scenes/*.json (Mitsuba 3, CPU). Test size: 320x180 at 400
+# directions per pixel, under a minute each. Bench size: 960x540 in captures/bench/, 1024 directions, or 2304
+# for the scenes whose indirect light is the noisiest relative to its mean at 400 (emitters, much sky, grazing
+# floors, dark surfaces): 5 to 25 minutes each on two cores.
+CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
+  open-sky pole stairs
+NOISY_SCENES := border-light emissive-patch open-sky grazing-far dark-scene
+captures: venv
+	@for s in $(CAPTURE_SCENES); do \
+	  $(VENV)/bin/ssilvb capture render $$s --size 320x180 --spp 400 --overwrite || exit 1; \
+	done
+	@for s in $(CAPTURE_SCENES); do \
+	  spp=1024; case " $(NOISY_SCENES) " in *" $$s "*) spp=2304;; esac; \
+	  $(VENV)/bin/ssilvb capture render $$s --size 960x540 --spp $$spp --out captures/bench/$$s --overwrite || exit 1; \
+	done
 
 package: venv
 	$(PY) -m harness.package dist
