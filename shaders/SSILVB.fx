@@ -131,6 +131,16 @@ uniform float SSILVB_Thickness <
     ui_category = "Sampling";
 > = 0.25;
 
+uniform float SSILVB_Continuity <
+    ui_type = "slider"; ui_min = 0.0; ui_max = 8.0; ui_step = 0.1;
+    ui_label = "Surface continuity";
+    ui_tooltip = "How steeply depth may change between two neighbouring samples (per unit of distance\n"
+                 "across the screen) for them to count as one surface whose gap is occluded too. Higher\n"
+                 "values darken creases and walls seen at grazing angles; lower ones keep light passing\n"
+                 "behind thin objects. 0 joins only samples closer in depth than the thickness.";
+    ui_category = "Sampling";
+> = 3.0;
+
 uniform float SSILVB_StepPower <
     ui_type = "slider"; ui_min = 1.0; ui_max = 3.0; ui_step = 0.05;
     ui_label = "Step distribution";
@@ -355,6 +365,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
         prm.steps = q.y;
         prm.radius = SSILVB_Radius;
         prm.thickness = SSILVB_Thickness;
+        prm.continuity = SSILVB_Continuity;
         prm.power = SSILVB_StepPower;
         prm.tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
         prm.focalPx = 0.5 * BUFFER_HEIGHT / prm.tanHalfFov.y;

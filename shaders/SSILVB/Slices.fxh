@@ -48,9 +48,11 @@
 #ifndef SSILVB_DEPTH_MIPS
   #define SSILVB_DEPTH_MIPS 5
 #endif
-// 1 (default): connect consecutive samples of one surface (closer in depth than the thickness), so that
-// the angles between them are occluded and lit too. Measured: mean AO error 0.0340 against 0.0349 over the
-// bundled captures, lower on 11 of 12; no cost.
+// 1 (default): connect consecutive samples of one surface, so that the angles between them are occluded
+// and lit too. Two samples are one surface when their depths differ by at most the thickness, or by at most
+// `continuity` times their lateral distance (a surface no steeper than that). Measured over the bundled
+// captures at Medium: mean AO error 0.0349 unconnected, 0.0340 with the thickness test alone, 0.0298 with
+// continuity 3 (pole 0.0033, GTAO 0.0218); no cost.
 #ifndef SSILVB_CONNECT
   #define SSILVB_CONNECT 1
 #endif
@@ -68,6 +70,7 @@ struct SSILVB_Params
     int steps;          // per side
     float radius;       // view-space units
     float thickness;    // view-space units
+    float continuity;   // depth change per unit of lateral distance that still joins two samples (CONNECT)
     float power;        // step distribution exponent
     float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
     float2 pixelSize;   // uv size of one full-resolution pixel
@@ -151,7 +154,8 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         {
             float sgn = side == 0 ? 1.0 : -1.0;
 #if SSILVB_VISIBILITY == 0 && SSILVB_CONNECT
-            float prevU = -1.0, prevZ = 0.0; // the previous sample on this side (-1: none to connect to)
+            // The previous sample on this side (prevU -1: none to connect to), its depth and screen distance.
+            float prevU = -1.0, prevZ = 0.0, prevDist = 0.0;
 #endif
             [loop] for (int j = 0; j < prm.steps; j++)
             {
@@ -197,6 +201,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
   #if SSILVB_VISIBILITY == 0 && SSILVB_CONNECT
                     prevU = 0.5 + 0.5 * sgn; // on the horizon, for the next sample to connect to
                     prevZ = Ps.z;
+                    prevDist = dist;
   #endif
                     continue; // below the tangent plane, and its back face lower still: it cannot occlude
                 }
@@ -221,16 +226,22 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
                 float uB = cB <= 0.0 ? 0.5 + 0.5 * sgn : SSILVB_SectorCoord(s, cB, sgn); // below: the edge
                 float lo = min(uF, uB), hi = max(uF, uB);
   #if SSILVB_CONNECT
-                // Screen-space surfaces are continuous between samples closer in depth than the thickness
-                // (the same object, by the thickness assumption): occlude the angles between them too, where
-                // a sample alone would leave the gap unlit. A thin object in front of a far one stays apart.
-                if (prevU >= 0.0 && abs(Ps.z - prevZ) <= thickness)
+                // Screen-space surfaces are continuous between samples of one object: occlude the angles
+                // between them too, where a sample alone would leave the gap unlit. One object: closer in
+                // depth than the thickness, or no steeper than `continuity` over their lateral distance.
+                // The second test matters with sparse samples: the steps grow with distance, and a wall
+                // rising from the pixel's floor or seen at a grazing angle changes depth by more than the
+                // thickness from one sample to the next. A thin object well in front of a far one, at the
+                // lateral distances of neighbouring samples, stays apart.
+                float lateral = (dist - prevDist) * Ps.z / prm.focalPx; // view units at the sample's depth
+                if (prevU >= 0.0 && abs(Ps.z - prevZ) <= max(thickness, prm.continuity * lateral))
                 {
                     lo = min(lo, prevU);
                     hi = max(hi, prevU);
                 }
                 prevU = uF;
                 prevZ = Ps.z;
+                prevDist = dist;
   #endif
                 uint bits = SSILVB_SectorMask(lo, hi);
                 uint newBits = bits & ~mask;
