@@ -93,6 +93,24 @@ def test_thin_pole_lets_light_pass_where_gtao_draws_a_halo(gpu):
     assert err["ssilvb"] < 0.3 * err["gtao"], err
 
 
+def test_continuity_closes_the_gaps_of_sparse_samples(gpu):
+    """With the default thickness and Medium's sparse steps, a wall rising from the floor changes depth by
+    more than the thickness between samples: joining samples no steeper than the continuity slope occludes
+    those gaps. In the groove the AO error drops by at least 15 % (measured 20 % at 128x72) against joining
+    by thickness alone, and the bias (AO too bright) shrinks; on the pole light still passes (tested above,
+    with the default continuity)."""
+    cap, hit = synthetic_capture("groove", W, H, 60.0, "reversed")
+    ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
+    err, bias = {}, {}
+    for c in ("0", "3"):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0"},
+                         uniforms={"SSILVB_Quality": "1", "SSILVB_Continuity": c})
+        d = ao_of(res)[ys, xs] - ref
+        err[c], bias[c] = np.abs(d).mean(), d.mean()
+    assert err["3"] < 0.85 * err["0"], err
+    assert 0 < bias["3"] < bias["0"], bias
+
+
 def uniform_capture(scene, value=0.5):
     """A scene whose every surface presents the same linear radiance `value` (sRGB-encoded in the capture)."""
     cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
