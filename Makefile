@@ -53,10 +53,11 @@ test: deps
 # floors, dark surfaces): 5 to 25 minutes each on two cores.
 CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
   open-sky pole stairs
-NOISY_SCENES := border-light emissive-patch open-sky grazing-far dark-scene
+NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene
 captures: venv
 	@for s in $(CAPTURE_SCENES); do \
-	  $(VENV)/bin/ssilvb capture render $$s --size 320x180 --spp 400 --overwrite || exit 1; \
+	  $(VENV)/bin/ssilvb capture render $$s --size 320x180 --spp 400 --overwrite && \
+	  $(PY) -m harness.preview --capture captures/$$s captures/previews/$$s.png || exit 1; \
 	done
 	@for s in $(CAPTURE_SCENES); do \
 	  spp=1024; case " $(NOISY_SCENES) " in *" $$s "*) spp=2304;; esac; \

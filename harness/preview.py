@@ -1,5 +1,7 @@
 """Side-by-side previews: `python -m harness.preview OUT.png A.png B.png ...` tiles images (all the same
-size) left to right, three to a row, for the README and the demo."""
+size) left to right, three to a row, for the README and the demo. `python -m harness.preview --capture
+CAPTURE OUT.png` draws a capture's thumbnail for captures/README.md: its input colour, its AO reference and
+its indirect-light reference (scaled so that its 99th percentile is white; black where no surface)."""
 from __future__ import annotations
 
 import sys
@@ -33,7 +35,28 @@ def tile(images: list[Path], out: Path, gap: int = 4, columns: int = 3) -> None:
     write_image(Path(out), np.concatenate([x for row in rows for x in (row, vpad)][:-1], axis=0))
 
 
+def capture_thumbnail(capture: Path, out: Path, gap: int = 4) -> None:
+    from .capture import load_capture
+    from .metrics import to_srgb
+    cap = load_capture(capture)
+    colour = cap.colour if cap.colour_encoding == "srgb" else to_srgb(cap.colour)
+    panels = [np.clip(colour[..., :3], 0, 1)]
+    if "ao" in cap.references:
+        ao = cap.references["ao"]
+        panels.append(np.repeat(np.where(ao >= 0, ao, 0)[..., None], 3, axis=2))
+    if "indirect" in cap.references:
+        gi = cap.references["indirect"]
+        surface = gi[..., 0] >= 0
+        scale = float(np.percentile(gi[surface].max(axis=-1), 99)) if surface.any() else 1.0
+        panels.append(np.where(surface[..., None], to_srgb(gi / max(scale, 1e-6)), 0))
+    pad = np.ones((cap.height, gap, 3), np.float32)
+    write_image(Path(out), np.concatenate([x for a in panels for x in (a.astype(np.float32), pad)][:-1], axis=1))
+
+
 if __name__ == "__main__":
-    if len(sys.argv) < 3:
-        sys.exit("usage: python -m harness.preview OUT.png IMAGE.png ...")
-    tile([Path(p) for p in sys.argv[2:]], Path(sys.argv[1]))
+    if len(sys.argv) == 4 and sys.argv[1] == "--capture":
+        capture_thumbnail(Path(sys.argv[2]), Path(sys.argv[3]))
+    elif len(sys.argv) >= 3:
+        tile([Path(p) for p in sys.argv[2:]], Path(sys.argv[1]))
+    else:
+        sys.exit("usage: python -m harness.preview OUT.png IMAGE.png ...  |  --capture CAPTURE OUT.png")
