@@ -36,6 +36,10 @@ def test_records_tables_and_plots(tmp_path):
     assert by[("demo-room", "low-noskip-sky")]["skipped"]["sky_pixels"] == 0.0
     md = bench.markdown(records)
     assert "| gtao-low |" in md and "### demo-room" in md
+    # The summary leads: means over the captures, as the README quotes them.
+    assert md.startswith("### Means over 2 captures")
+    mean_low = (by[("pole", "low")]["error"]["ao_mae"] + by[("demo-room", "low")]["error"]["ao_mae"]) / 2
+    assert f"| low | {mean_low:.4f} |" in md.split("### pole")[0]
     bench.pareto_plot(records, tmp_path / "p.png")
     bench.roofline_plot(records, tmp_path / "r.png")
     for f in ("p.png", "r.png"):

@@ -107,11 +107,36 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
     return records
 
 
-def markdown(records: list[dict], extras: dict | None = None) -> str:
-    """One table per capture: configuration, total and slice-pass time, errors, skipped fractions (and, with
-    `extras`, the indirect-light error within the radius)."""
+def summary(records: list[dict], extras: dict | None = None) -> str:
+    """Means over the captures per configuration (medians for the within-radius bias, which a single dark
+    capture would dominate), as the README quotes them."""
     extras = extras or {}
-    out = []
+    caps = list(dict.fromkeys(r["capture"] for r in records))
+    r0 = records[0]
+    out = [f"### Means over {len(caps)} captures ({r0['width']}x{r0['height']} first, {r0['device']}, "
+           f"commit {r0['commit']})\n",
+           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | SSIM | Slices ms | total ms |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+
+    def mean(vals, f=statistics.mean):
+        vals = [v for v in vals if v is not None]
+        return f(vals) if vals else None
+    for cfg in dict.fromkeys(r["config"] for r in records):
+        rows = [r for r in records if r["config"] == cfg]
+        e = lambda k: mean([r["error"][k] for r in rows])  # noqa: E731
+        near = mean([extras.get((r["capture"], cfg), {}).get("near_bias") for r in rows], statistics.median)
+        out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {_f(near)} "
+                   f"| {_f(e('final_flip'))} | {_f(e('final_ssim'))} "
+                   f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} | {mean([r['total_ms'] for r in rows]):.2f} |")
+    out.append("")
+    return "\n".join(out)
+
+
+def markdown(records: list[dict], extras: dict | None = None) -> str:
+    """The means over captures (summary), then one table per capture: configuration, total and slice-pass
+    time, errors, skipped fractions (and, with `extras`, the indirect-light error within the radius)."""
+    extras = extras or {}
+    out = [summary(records, extras)]
     for cap in dict.fromkeys(r["capture"] for r in records):
         rows = [r for r in records if r["capture"] == cap]
         r0 = rows[0]
