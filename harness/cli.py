@@ -255,7 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
     cr = cap.add_parser("render", help="render a capture with Mitsuba 3 references from captures/scenes/SCENE.json")
     cr.add_argument("scene", help="a scene name (captures/scenes/NAME.json) or a path to a scene .json")
     cr.add_argument("--size", default="320x180")
-    cr.add_argument("--spp", type=int, default=256, help="directions per pixel for the references (a square)")
+    cr.add_argument("--spp", type=int, default=256,
+                    help="directions per pixel for the references (the square of an even number: 64, 256, 1024)")
     cr.add_argument("--out", help="capture folder to write (default: captures/SCENE)")
     cr.add_argument("--overwrite", action="store_true", help="replace an existing capture")
     cr.set_defaults(func=cmd_capture_render)
