@@ -32,10 +32,29 @@ def test_round_trip(tmp_path):
 
 def test_bundled_captures_load():
     caps = find_captures(REPO / "captures")
+    bench = find_captures(REPO / "captures" / "bench")
     assert caps, "no capture under captures/"
-    for folder in caps:
-        cap = load_capture(folder)
+    assert [f.name for f in bench] == [f.name for f in caps], "every scene has a bench-size capture"
+    for folder in caps + bench:
+        cap = load_capture(folder)  # validates everything load_capture checks
         assert cap.colour.shape == (cap.height, cap.width, 3)
+        if folder.parent.name == "bench":
+            assert (cap.width, cap.height) == (960, 540)
+
+
+def test_bench_captures_meet_their_noise_targets():
+    """Bench-size references: mean AO standard error <= 0.01; indirect light's relative noise (RMS standard
+    error / mean) <= 5 %, except on pole, whose indirect light is faint (mean 0.001, a thousandth of its
+    colour): there its absolute RMS standard error stays below 0.0005."""
+    for folder in find_captures(REPO / "captures" / "bench"):
+        r = load_capture(folder).references
+        s = r["ao"] >= 0
+        assert r["ao_sigma"][s].mean() <= 0.01, folder.name
+        rms = float(np.sqrt((r["indirect_sigma"][s].astype(np.float64) ** 2).mean()))
+        if folder.name == "pole":
+            assert rms <= 5e-4, rms
+        else:
+            assert rms / float(r["indirect"][s].mean()) <= 0.05, (folder.name, rms / float(r["indirect"][s].mean()))
 
 
 def test_no_overwrite_unless_asked(tmp_path):
