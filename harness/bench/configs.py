@@ -31,11 +31,14 @@ class Config:
         return {GTAO: "SSILVB_GTAO", HBIL: "SSILVB_HBIL"}.get(self.effect, "SSILVB")
 
 
+def _quality_items(effect: Path = DEFAULT_EFFECT) -> list[str]:
+    eff = fx.load_effect(effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
+    return [item.split()[0] for item in eff.uniforms["SSILVB_Quality"].annotations["ui_items"].split("\0") if item]
+
+
 def quality_presets(effect: Path = DEFAULT_EFFECT) -> dict[str, int]:
     """{"low": 0, "medium": 1, ...} from the SSILVB_Quality combo of the effect."""
-    eff = fx.load_effect(effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
-    items = eff.uniforms["SSILVB_Quality"].annotations["ui_items"].split("\0")
-    return {item.split()[0].lower(): i for i, item in enumerate(items) if item and item.split()[0] != "Custom"}
+    return {item.lower(): i for i, item in enumerate(_quality_items(effect)) if item != "Custom"}
 
 
 # Algorithm variants (SSILVB.fx section 1) and skips, by the name the bench gives them.
@@ -48,6 +51,11 @@ VARIANTS = {
     "mips-1": {"SSILVB_DEPTH_MIPS": "1"},
     "connect-off": {"SSILVB_CONNECT": "0"},
     "fetchonly": {"SSILVB_FETCH_ONLY": "1"},
+}
+# Uniform variants, by the name the bench gives them (settings a user may change in ReShade's UI).
+UNIFORM_VARIANTS = {
+    "continuity-0": {"SSILVB_Continuity": "0"},  # join samples by the thickness test alone
+    "continuity-4": {"SSILVB_Continuity": "4"},
 }
 SKIPS = {"sky": "SSILVB_SKIP_SKY", "fullmask": "SSILVB_SKIP_FULLMASK", "nonew": "SSILVB_SKIP_NONEW",
          "tiny": "SSILVB_SKIP_TINY"}
@@ -65,10 +73,16 @@ def builtin() -> dict[str, Config]:
         out[f"hbil-{q}"] = Config(f"hbil-{q}", HBIL, {}, u, baseline=True)
         for v, d in VARIANTS.items():
             out[f"{q}-{v}"] = Config(f"{q}-{v}", defines=d, uniforms=u)
+        for v, d in UNIFORM_VARIANTS.items():
+            out[f"{q}-{v}"] = Config(f"{q}-{v}", uniforms={**u, **d})
         out[f"ao-{q}-fetchonly"] = Config(f"ao-{q}-fetchonly", defines={"SSILVB_FEATURES": "0",
                                                                         "SSILVB_FETCH_ONLY": "1"}, uniforms=u)
         for s, macro in SKIPS.items():
             out[f"{q}-noskip-{s}"] = Config(f"{q}-noskip-{s}", defines={macro: "0"}, uniforms=u)
+    # Dense sampling, far beyond any preset: what the bitmask converges to (Quality Custom, 16 x 32).
+    custom = _quality_items().index("Custom")
+    out["dense"] = Config("dense", uniforms={"SSILVB_Quality": str(custom), "SSILVB_CustomSlices": "16",
+                                             "SSILVB_CustomSteps": "32"})
     return out
 
 
