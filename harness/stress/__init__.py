@@ -166,6 +166,7 @@ def quick_cases() -> list[Case]:
         Case("radius-max", *s, uniforms={"SSILVB_Radius": "50"}),
         Case("thickness-min", *s, uniforms={"SSILVB_Thickness": "0.001"}),
         Case("thickness-max", *s, uniforms={"SSILVB_Thickness": "10"}),
+        Case("continuity-max", *s, uniforms={"SSILVB_Continuity": "8"}),
         Case("colour-zeros", *s, colour="zeros"), Case("colour-hdr", *s, colour="hdr"),
         Case("colour-special", *s, colour="special"),
         Case("features-3-half", *s, defines={"SSILVB_FEATURES": "3", "SSILVB_HALF_RES": "1"}),
@@ -187,6 +188,10 @@ def full_cases() -> list[Case]:
             for thickness in ("0.001", "0.25", "10"):
                 cases.append(Case(f"fov{fov:g}-r{radius}-t{thickness}", *s, fov=fov,
                                   uniforms={"SSILVB_Radius": radius, "SSILVB_Thickness": thickness}))
+    for continuity in ("0", "8"):
+        for depth in ("grazing", "noise", "checkerboard"):
+            cases.append(Case(f"continuity{continuity}-{depth}", *s, depth=depth,
+                              uniforms={"SSILVB_Continuity": continuity}))
     for q in range(5):
         for features in range(4):
             for half in (0, 1):
