@@ -50,10 +50,12 @@ test: deps
 # Re-render every bundled capture from captures/scenes/*.json (Mitsuba 3, CPU). Test size: 320x180 at 400
 # directions per pixel, under a minute each. Bench size: 960x540 in captures/bench/, 1024 directions, or 2304
 # for the scenes whose indirect light is the noisiest relative to its mean at 400 (emitters, much sky, grazing
-# floors, dark surfaces): 5 to 25 minutes each on two cores.
+# floors, dark surfaces), or 16384 for pole (its faint indirect light comes from rare hits on a thin pole):
+# 3 to 25 minutes each on two cores, about half an hour for pole.
 CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
   open-sky pole stairs
 NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene
+FAINT_SCENES := pole
 captures: venv
 	@for s in $(CAPTURE_SCENES); do \
 	  $(VENV)/bin/ssilvb capture render $$s --size 320x180 --spp 400 --overwrite && \
@@ -61,6 +63,7 @@ captures: venv
 	done
 	@for s in $(CAPTURE_SCENES); do \
 	  spp=1024; case " $(NOISY_SCENES) " in *" $$s "*) spp=2304;; esac; \
+	  case " $(FAINT_SCENES) " in *" $$s "*) spp=16384;; esac; \
 	  $(VENV)/bin/ssilvb capture render $$s --size 960x540 --spp $$spp --out captures/bench/$$s --overwrite || exit 1; \
 	done
 

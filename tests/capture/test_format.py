@@ -44,17 +44,13 @@ def test_bundled_captures_load():
 
 def test_bench_captures_meet_their_noise_targets():
     """Bench-size references: mean AO standard error <= 0.01; indirect light's relative noise (RMS standard
-    error / mean) <= 5 %, except on pole, whose indirect light is faint (mean 0.001, a thousandth of its
-    colour): there its absolute RMS standard error stays below 0.0005."""
+    error / mean) <= 5 %."""
     for folder in find_captures(REPO / "captures" / "bench"):
         r = load_capture(folder).references
         s = r["ao"] >= 0
         assert r["ao_sigma"][s].mean() <= 0.01, folder.name
         rms = float(np.sqrt((r["indirect_sigma"][s].astype(np.float64) ** 2).mean()))
-        if folder.name == "pole":
-            assert rms <= 5e-4, rms
-        else:
-            assert rms / float(r["indirect"][s].mean()) <= 0.05, (folder.name, rms / float(r["indirect"][s].mean()))
+        assert rms / float(r["indirect"][s].mean()) <= 0.05, (folder.name, rms / float(r["indirect"][s].mean()))
 
 
 def test_no_overwrite_unless_asked(tmp_path):
