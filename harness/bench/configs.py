@@ -79,6 +79,8 @@ def builtin() -> dict[str, Config]:
                                                                         "SSILVB_FETCH_ONLY": "1"}, uniforms=u)
         for s, macro in SKIPS.items():
             out[f"{q}-noskip-{s}"] = Config(f"{q}-noskip-{s}", defines={macro: "0"}, uniforms=u)
+    # The effect at zero strength: the presented frame itself, the baseline every final-frame error must beat.
+    out["off"] = Config("off", uniforms={"SSILVB_AOStrength": "0", "SSILVB_IndirectStrength": "0"})
     # Dense sampling, far beyond any preset: what the bitmask converges to (Quality Custom, 16 x 32).
     custom = _quality_items().index("Custom")
     out["dense"] = Config("dense", uniforms={"SSILVB_Quality": str(custom), "SSILVB_CustomSlices": "16",
