@@ -160,6 +160,8 @@ def estimate(scene: dict, tracer: EmbreeTracer, width: int, height: int, stride:
 
 def crosscheck(capture_path: str | Path, scene_path: str | Path | None = None, stride: int = 4,
                spp: int = 256, seed: int = 11) -> list[Agreement]:
+    if not 1 <= stride <= 64:
+        raise CaptureError(f"--stride must be 1 to 64, got {stride}")
     cap = load_capture(capture_path)
     scene_path = Path(scene_path) if scene_path else Path(__file__).resolve().parents[2] / "captures" / "scenes" / f"{Path(capture_path).name}.json"
     scene = load_scene(scene_path)

@@ -50,3 +50,10 @@ def test_balusters_moved_by_half_their_width_are_noticed(tmp_path):
 def test_scenes_with_spheres_are_refused():
     with pytest.raises(CaptureError, match="spheres"):
         crosscheck(REPO / "captures" / "demo-room", stride=8, spp=4)
+
+
+@pytest.mark.parametrize("kwargs, message", [({"stride": 0}, "--stride must be 1 to 64"),
+                                             ({"spp": 9}, "square of an even number")])
+def test_bad_settings_are_refused(kwargs, message):
+    with pytest.raises(CaptureError, match=message):
+        crosscheck(FENCE, **kwargs)
