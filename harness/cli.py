@@ -11,6 +11,14 @@ from .errors import HarnessError
 EXIT_ERROR = 2
 
 
+def _size(text: str) -> tuple[int, int]:
+    """--size WxH: two integers from 1 to 8192 (captures allow at most 8192 x 8192)."""
+    parts = str(text).lower().split("x")
+    if len(parts) != 2 or not all(p.isdigit() for p in parts) or not all(1 <= int(p) <= 8192 for p in parts):
+        raise HarnessError(f"--size {text!r}: expected WIDTHxHEIGHT, each from 1 to 8192 (e.g. 960x540)")
+    return int(parts[0]), int(parts[1])
+
+
 def _pairs(items: list[str], flag: str) -> dict[str, str]:
     out = {}
     for item in items or []:
@@ -47,7 +55,7 @@ def cmd_run(a) -> int:
 def cmd_compile(a) -> int:
     from .preset import read_preset
     from .run import collect_definitions, compile_effect
-    w, h = (int(x) for x in a.size.lower().split("x"))
+    w, h = _size(a.size)
     p = read_preset(a.preset) if a.preset else None
     defs = collect_definitions(w, h, None, p.definitions(Path(a.effect).name) if p else {},
                                _pairs(a.define, "-D"))
@@ -134,7 +142,7 @@ def cmd_capture_render(a) -> int:
     from .capture.render import render
     from .capture.scene import SCENE_DIR
     scene = Path(a.scene) if a.scene.endswith(".json") else SCENE_DIR / f"{a.scene}.json"
-    w, h = (int(x) for x in a.size.lower().split("x"))
+    w, h = _size(a.size)
     out = render(scene, w, h, a.spp, a.out, a.overwrite, progress=lambda m: print(m, file=sys.stderr))
     print(f"capture render: wrote {out}")
     return 0

@@ -1,6 +1,8 @@
 """The command line: run writes what it promises, compile reports file:line, bad input exits non-zero."""
 from __future__ import annotations
 
+import pytest
+
 import json
 from pathlib import Path
 
@@ -39,6 +41,13 @@ def test_compile_prints_modules_and_reports_errors(tmp_path, capsys):
                    "technique T { pass { VertexShader = PS; PixelShader = PS; } }\n")
     assert main(["compile", "--effect", str(bad)]) == 2
     assert "bad.fx:3:" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("size", ["abc", "0x5", "64x", "9000x10", "64x36x2"])
+def test_bad_sizes_are_refused_with_a_message(size, tmp_path, capsys):
+    assert main(["compile", "--size", size]) == 2
+    assert main(["capture", "render", "fence", "--size", size, "--out", str(tmp_path / "x")]) == 2
+    assert "expected WIDTHxHEIGHT" in capsys.readouterr().err and not (tmp_path / "x").exists()
 
 
 def test_bad_capture_exits_nonzero_and_writes_nothing(tmp_path, capsys):
