@@ -1,12 +1,11 @@
 """The command line: run writes what it promises, compile reports file:line, bad input exits non-zero."""
 from __future__ import annotations
 
-import pytest
-
 import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from harness.capture import load_capture
 from harness.cli import main
