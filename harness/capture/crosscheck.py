@@ -1,10 +1,10 @@
 """`ssilvb capture crosscheck CAPTURE`: recompute a rendered capture's AO and indirect references with a second,
 independent ray tracer (Embree 4, through the `embreex` binding) and test that the two agree within their noise.
 
-Nothing is shared with the Mitsuba renderer but the scene description and the definitions of the quantities:
-Embree intersects a triangulation of the scene (two triangles per plane, twelve per box), the primary rays are
-cast again through pixel centres, the directions are drawn with another seed and another number of strata, and
-the sun's shadow rays are Embree occlusion queries. Spheres would need a tessellation whose error is not noise,
+Nothing is shared with the Mitsuba renderer but the scene description, the definitions of the quantities and
+the stratified sampler (strata.py): Embree intersects a triangulation of the scene (two triangles per plane,
+twelve per box), the primary rays are cast again through pixel centres, the directions are drawn with another
+seed and another number of strata, and the sun's shadow rays are Embree occlusion queries. Spheres would need a tessellation whose error is not noise,
 so scenes with spheres are refused.
 
 Agreement means, for AO and for the indirect light's luminance, over the pixels checked:
@@ -13,14 +13,13 @@ Agreement means, for AO and for the indirect light's luminance, over the pixels 
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import CaptureError
-from . import synth
+from . import strata, synth
 from .format import load_capture
 from .scene import Box, Plane, Sphere, load_scene
 
@@ -105,9 +104,7 @@ class Agreement:
 
 def estimate(scene: dict, tracer: EmbreeTracer, width: int, height: int, stride: int, spp: int, seed: int):
     """Embree's AO and indirect (with standard errors) at every `stride`-th pixel: (rows, cols, values)."""
-    g = int(math.isqrt(spp))
-    if g * g != spp or g % 2:
-        raise CaptureError(f"--spp must be the square of an even number, got {spp}")
+    strata.grid_side(spp)
     cam = scene["camera"]
     d = synth.rays(width, height, cam["fov_y_degrees"])[::stride, ::stride]
     rows, cols = np.mgrid[0:height:stride, 0:width:stride]
@@ -129,33 +126,20 @@ def estimate(scene: dict, tracer: EmbreeTracer, width: int, height: int, stride:
             vis[lit] = tracer.visible(q[lit] + nq[lit] * 1e-4, np.broadcast_to(L, (lit.sum(), 3)))
         return tracer.albedo[obj] * (E * (ndl * vis)[:, None] / np.pi + A) + tracer.emission[obj]
 
-    rng = np.random.default_rng(seed)
-    T1, T2 = synth.tangent_frame(n)
-    ao_sum, ao_pair = np.zeros(len(P)), np.zeros(len(P))
-    gi_sum, gi_pair = np.zeros(len(P)), np.zeros(len(P))
+    dirs = strata.CosineStrata(n, spp, np.random.default_rng(seed))
+    ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
     for k in range(spp):
-        i, j = divmod(k, g)
-        u1 = (i + rng.random(len(P))) / g
-        u2 = (j + rng.random(len(P))) / g
-        r, phi = np.sqrt(u1), 2 * np.pi * u2
-        w = (r * np.cos(phi))[:, None] * T1 + (r * np.sin(phi))[:, None] * T2 + np.sqrt(1 - u1)[:, None] * n
+        w = dirs.direction(k)
         th, nh, gh = tracer.hit(P, w)
-        ao = (th >= R).astype(float)
         lum = np.zeros(len(P))
         hm = gh >= 0
         if hm.any():
             q = P[hm] + w[hm] * th[hm, None]
             nq = np.where(((nh[hm] * w[hm]).sum(-1) > 0)[:, None], -nh[hm], nh[hm])
             lum[hm] = presented(q, nq, gh[hm]) @ LUMA
-        ao_sum += ao
-        gi_sum += lum
-        if j % 2 == 0:
-            ao_prev, gi_prev = ao, lum
-        else:  # collapsed pairs of strata, as the Mitsuba renderer estimates its standard errors
-            ao_pair += (ao - ao_prev) ** 2
-            gi_pair += (lum - gi_prev) ** 2
-    return rows, cols, {"ao": (ao_sum / spp, np.sqrt(ao_pair) / spp),
-                        "indirect": (gi_sum / spp, np.sqrt(gi_pair) / spp)}
+        ao.add(k, (th >= R).astype(float))
+        gi.add(k, lum)
+    return rows, cols, {"ao": (ao.mean, ao.sigma), "indirect": (gi.mean, gi.sigma)}
 
 
 def crosscheck(capture_path: str | Path, scene_path: str | Path | None = None, stride: int = 4,

@@ -27,7 +27,6 @@ mantissa (format.round_mantissa), which a 5 % noise does not notice and the comp
 """
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import subprocess
@@ -38,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
-from . import synth
+from . import strata, synth
 from .format import round_mantissa, write_capture
 from .scene import Box, Plane, Sphere, load_scene
 
@@ -140,7 +139,11 @@ class _Lights:
     proportion to its area; directions uniform in the cone a sphere subtends (pbrt 4th ed., section 6.2.4).
     Emissive planes are infinite: their emission stays with the cosine rays (p_light = 0)."""
 
-    def __init__(self, objects):
+    def __init__(self, objects, P):
+        """For the emitters among `objects`, seen from the shading points P (M, 3): what depends only on the
+        points (which faces they are in front of, the cones spheres subtend) is computed once here, not for
+        every direction."""
+        self.P = P
         self.boxes, self.spheres = [], []
         for o in objects:
             if not any(o.emission):
@@ -148,96 +151,85 @@ class _Lights:
             e = np.asarray(o.emission, float)
             if isinstance(o, Box):
                 lo, hi = np.asarray(o.lo, float), np.asarray(o.hi, float)
-                faces = []
+                origin, ea, eb, normal = [], [], [], []
                 for axis in range(3):
                     a, b = (axis + 1) % 3, (axis + 2) % 3
-                    ea, eb = np.zeros(3), np.zeros(3)
-                    ea[a], eb[b] = hi[a] - lo[a], hi[b] - lo[b]
                     for side, corner in ((-1.0, lo), (1.0, hi)):
-                        origin = lo.copy()
-                        origin[axis] = corner[axis]
-                        n = np.zeros(3)
-                        n[axis] = side
-                        faces.append((origin, ea, eb, n, float(np.linalg.norm(ea) * np.linalg.norm(eb))))
-                self.boxes.append((faces, e))
+                        o_ = lo.copy()
+                        o_[axis] = corner[axis]
+                        u, v, n = np.zeros(3), np.zeros(3), np.zeros(3)
+                        u[a], v[b], n[axis] = hi[a] - lo[a], hi[b] - lo[b], side
+                        origin.append(o_), ea.append(u), eb.append(v), normal.append(n)
+                origin, ea, eb, normal = (np.array(x) for x in (origin, ea, eb, normal))
+                area = np.linalg.norm(ea, axis=-1) * np.linalg.norm(eb, axis=-1)
+                # Only faces a point is in front of can send it light: their areas (M, 6), 0 for the others.
+                facing = np.where(np.einsum("mk,fk->mf", P, normal) - (origin * normal).sum(-1) > 1e-3, area, 0.0)
+                self.boxes.append({"lo": lo, "hi": hi, "origin": origin, "ea": ea, "eb": eb, "normal": normal,
+                                   "facing": facing, "W": facing.sum(-1), "cum": np.cumsum(facing, -1), "e": e})
             elif isinstance(o, Sphere):
-                self.spheres.append((np.asarray(o.centre, float), float(o.radius), e))
+                c, R = np.asarray(o.centre, float), float(o.radius)
+                to_c = c - P
+                d = np.linalg.norm(to_c, axis=-1)
+                axis = to_c / np.maximum(d, 1e-30)[:, None]
+                t1, t2 = synth.tangent_frame(axis)
+                self.spheres.append({"c": c, "R": R, "d": d, "outside": d > R * (1 + 1e-6), "axis": axis,
+                                     "t1": t1, "t2": t2, "e": e,
+                                     "cos_max": np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))})
 
     def __bool__(self):
         return bool(self.boxes or self.spheres)
 
-    @staticmethod
-    def _facing(faces, P):
-        """Area of each face (M, 6) that points P are in front of (0 for the others)."""
-        return np.stack([np.where((P - f[0]) @ f[3] > 1e-3, f[4], 0.0) for f in faces], -1)
-
-    def pdf(self, P, q):
-        """The light sampler's solid-angle density, seen from P (M, 3), of the emitter point q (M, 3) that a
-        cosine ray hit; 0 where q is on no sampled emitter."""
+    def pdf(self, idx, q):
+        """The light sampler's solid-angle density, seen from the points P[idx], of the emitter points q (M, 3)
+        that cosine rays hit; 0 where q is on no sampled emitter."""
+        P = self.P[idx]
         out = np.zeros(len(P))
         v = q - P
         r2 = (v * v).sum(-1)
         w = v / np.sqrt(np.maximum(r2, 1e-30))[:, None]
-        for faces, _ in self.boxes:
-            lo, hi = faces[0][0], faces[-1][0] + faces[-1][1] + faces[-1][2]
-            eps = 1e-4 * max(1.0, float(np.abs(hi - lo).max()))
-            on = np.all((q >= lo - eps) & (q <= hi + eps), -1)
+        for b in self.boxes:
+            eps = 1e-4 * max(1.0, float(np.abs(b["hi"] - b["lo"]).max()))
+            on = np.all((q >= b["lo"] - eps) & (q <= b["hi"] + eps), -1)
             if not on.any():
                 continue
             # The face q lies on: the one whose plane it is nearest to.
-            dist = np.stack([np.abs((q - f[0]) @ f[3]) for f in faces], -1)
-            face = dist.argmin(-1)
-            area = self._facing(faces, P)
-            W = area.sum(-1)
-            nf = np.stack([f[3] for f in faces])[face]
-            cos_y = -(nf * w).sum(-1)
-            ok = on & (np.take_along_axis(area, face[:, None], -1)[:, 0] > 0) & (cos_y > 0)
-            out = np.where(ok, r2 / np.maximum(cos_y * W, 1e-30), out)
-        for c, R, _ in self.spheres:
-            d = np.linalg.norm(c - P, axis=-1)
-            on = np.abs(np.linalg.norm(q - c, axis=-1) - R) < 1e-4 * max(1.0, R)
-            cos_max = np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))
-            ok = on & (d > R * (1 + 1e-6))
-            out = np.where(ok, 1 / np.maximum(2 * np.pi * (1 - cos_max), 1e-30), out)
+            face = np.abs(q @ b["normal"].T - (b["origin"] * b["normal"]).sum(-1)).argmin(-1)
+            cos_y = -(b["normal"][face] * w).sum(-1)
+            ok = on & (np.take_along_axis(b["facing"][idx], face[:, None], -1)[:, 0] > 0) & (cos_y > 0)
+            out = np.where(ok, r2 / np.maximum(cos_y * b["W"][idx], 1e-30), out)
+        for sp in self.spheres:
+            on = np.abs(np.linalg.norm(q - sp["c"], axis=-1) - sp["R"]) < 1e-4 * max(1.0, sp["R"])
+            ok = on & sp["outside"][idx]
+            out = np.where(ok, 1 / np.maximum(2 * np.pi * (1 - sp["cos_max"][idx]), 1e-30), out)
         return out
 
-    def sample(self, tr, P, N, u1, u2, radius):
-        """(emission estimate, its part from within `radius`) at points P (M, 3) with normals N, one sample of
+    def sample(self, tr, N, u1, u2, radius):
+        """(emission estimate, its part from within `radius`) at the points P with normals N, one sample of
         every emitter per call, stratified by the caller's (u1, u2)."""
+        P = self.P
         total = np.zeros((len(P), 3))
         near = np.zeros((len(P), 3))
-        for faces, e in self.boxes:
-            # Only faces the point is in front of can send it light.
-            w = self._facing(faces, P)  # (M, 6)
-            W = w.sum(-1)
-            cum = np.cumsum(w, -1)
+        for b in self.boxes:
+            W, cum = b["W"], b["cum"]
             pick = np.minimum((u1[:, None] * W[:, None] >= cum).sum(-1), 5)
             lo_cum = np.where(pick > 0, np.take_along_axis(cum, np.maximum(pick - 1, 0)[:, None], -1)[:, 0], 0)
-            wf = np.take_along_axis(w, pick[:, None], -1)[:, 0]
+            wf = np.take_along_axis(b["facing"], pick[:, None], -1)[:, 0]
             s = np.clip((u1 * W - lo_cum) / np.maximum(wf, 1e-30), 0, 1)  # u1 re-used within the face
-            origin = np.stack([f[0] for f in faces])[pick]
-            ea = np.stack([f[1] for f in faces])[pick]
-            eb = np.stack([f[2] for f in faces])[pick]
-            nf = np.stack([f[3] for f in faces])[pick]
-            y = origin + s[:, None] * ea + u2[:, None] * eb
-            self._add(tr, P, N, y, nf, W, e, radius, total, near, W > 0)
-        for c, R, e in self.spheres:
-            to_c = c - P
-            d = np.linalg.norm(to_c, axis=-1)
-            ok = d > R * (1 + 1e-6)
-            axis = to_c / np.maximum(d, 1e-30)[:, None]
-            cos_max = np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))
+            y = b["origin"][pick] + s[:, None] * b["ea"][pick] + u2[:, None] * b["eb"][pick]
+            self._add(tr, P, N, y, b["normal"][pick], W, b["e"], radius, total, near, W > 0)
+        for sp in self.spheres:
+            cos_max, d = sp["cos_max"], sp["d"]
             cos_t = 1 - u1 * (1 - cos_max)
             sin_t = np.sqrt(np.maximum(0, 1 - cos_t ** 2))
-            t1, t2 = synth.tangent_frame(axis)
             phi = 2 * np.pi * u2
-            w = (sin_t * np.cos(phi))[:, None] * t1 + (sin_t * np.sin(phi))[:, None] * t2 + cos_t[:, None] * axis
-            t = d * cos_t - np.sqrt(np.maximum(0, R * R - (d * sin_t) ** 2))
+            w = ((sin_t * np.cos(phi))[:, None] * sp["t1"] + (sin_t * np.sin(phi))[:, None] * sp["t2"]
+                 + cos_t[:, None] * sp["axis"])
+            t = d * cos_t - np.sqrt(np.maximum(0, sp["R"] ** 2 - (d * sin_t) ** 2))
             y = P + w * t[:, None]
-            ny = (y - c) / R
+            ny = (y - sp["c"]) / sp["R"]
             # Solid-angle pdf 1 / (2 pi (1 - cos_max)) turned into an area weight: dA = r^2 / cos' dw.
             weight = 2 * np.pi * (1 - cos_max) * t ** 2 / np.maximum(-(ny * w).sum(-1), 1e-12)
-            self._add(tr, P, N, y, ny, weight, e, radius, total, near, ok)
+            self._add(tr, P, N, y, ny, weight, sp["e"], radius, total, near, sp["outside"])
         return total, near
 
     @staticmethod
@@ -268,10 +260,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     (default: captures/<scene name>). `light_sampling=False` finds emitters by cosine rays alone (a check
     of the light sampler: both are unbiased)."""
     scene = load_scene(scene_path)
-    g = int(math.isqrt(spp)) if spp > 0 else 0
-    if g * g != spp or g % 2:
-        raise CaptureError(f"--spp must be the square of an even number (stratified directions in pairs of "
-                           f"strata, e.g. 64, 256, 1024), got {spp}")
+    strata.grid_side(spp)  # refuse a bad --spp before installing or starting anything
     mi = ensure_mitsuba()
     objects = scene["objects"]
     tr = _Tracer(mi, objects)
@@ -302,32 +291,20 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     direct[surf] = presented(P[surf], n[surf], alb[surf], 0) - alb[surf] * A
     colour_lin = np.where(surf[:, None], direct + alb * A + emi, A)  # the sky shows the ambient radiance
 
-    # Hemisphere estimates at every surface pixel: AO within the radius, sky visibility, one bounce.
-    # Direction k of spp = g^2 lies in cell (k // g, k % g) of a jittered grid over the unit square, mapped
-    # to cosine-weighted directions (Malley's method). The standard error of a stratified mean is estimated by
-    # collapsing pairs of neighbouring strata, (k, k + 1) for even k % g: Var = sum over pairs (x_a - x_b)^2
-    # / spp^2 (Cochran, Sampling Techniques, 3rd ed., section 5A.12). It is slightly conservative, where the
-    # i.i.d. formula overstated the noise of these stratified estimates by 1.3 to 3 times.
+    # Hemisphere estimates at every surface pixel: AO within the radius, sky visibility, one bounce, from
+    # stratified cosine-weighted directions with collapsed-strata standard errors (strata.py).
     S = np.flatnonzero(surf)
     Ps, Ns = P[S] + n[S] * 1e-4, n[S]
-    T1, T2 = synth.tangent_frame(Ns)
     R = scene["ao_radius"]
-    lights = _Lights(objects if light_sampling else [])
-    g = int(math.isqrt(spp))
-    ao_sum = np.zeros(len(S)); ao_pair = np.zeros(len(S))
+    dirs = strata.CosineStrata(Ns, spp, rng)
+    lights = _Lights(objects if light_sampling else [], Ps)
+    ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
     sky_sum = np.zeros(len(S))
-    gi_sum = np.zeros((len(S), 3)); gi_pair = np.zeros((len(S), 3))
     near_sum = np.zeros((len(S), 3))
-    ao_prev = gi_prev = None
     started = time.monotonic()
     for k in range(spp):
-        i, j = divmod(k, g)
-        u1 = (i + rng.random(len(S))) / g
-        u2 = (j + rng.random(len(S))) / g
-        r, phi = np.sqrt(u1), 2 * np.pi * u2
-        w = (r * np.cos(phi))[:, None] * T1 + (r * np.sin(phi))[:, None] * T2 + np.sqrt(1 - u1)[:, None] * Ns
+        w = dirs.direction(k)
         th, nh, ah, eh = tr.hit(Ps, w)
-        ao = (th >= R).astype(float)
         sky_sum += ~np.isfinite(th)
         rad = np.zeros((len(S), 3))
         hitm = np.isfinite(th)
@@ -337,24 +314,17 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
             e_hit = eh[hitm]
             if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
                 p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
-                e_hit = e_hit * (p_cos / (p_cos + lights.pdf(Ps[hitm], q)))[:, None]
+                e_hit = e_hit * (p_cos / (p_cos + lights.pdf(hitm, q)))[:, None]
             rad[hitm] = presented(q, nq, ah[hitm], e_hit)
         rad_near = np.where((th < R)[:, None], rad, 0)
         if lights:
             # The light sample reuses this direction's stratum, with its own jitter.
-            lu1 = (i + rng.random(len(S))) / g
-            lu2 = (j + rng.random(len(S))) / g
-            e_all, e_near = lights.sample(tr, Ps, Ns, lu1, lu2, R)
+            e_all, e_near = lights.sample(tr, Ns, *dirs.cell(k), R)
             rad += e_all
             rad_near += e_near
-        ao_sum += ao
-        gi_sum += rad
+        ao.add(k, (th >= R).astype(float))
+        gi.add(k, rad)
         near_sum += rad_near
-        if j % 2 == 0:
-            ao_prev, gi_prev = ao, rad
-        else:
-            ao_pair += (ao - ao_prev) ** 2
-            gi_pair += (rad - gi_prev) ** 2
         if progress and (k + 1) % max(1, spp // 8) == 0:
             el = time.monotonic() - started
             progress(f"capture render {scene['name']}: {k + 1}/{spp} directions, {el:.0f} s, "
@@ -365,10 +335,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         img[S] = vals.reshape(len(S), channels)
         return img.reshape(height, width, channels)
 
-    ao_mean = ao_sum / spp
-    ao_sigma = np.sqrt(ao_pair) / spp
-    gi_mean = gi_sum / spp
-    gi_sigma = np.sqrt(gi_pair) / spp
+    ao_mean, ao_sigma, gi_mean, gi_sigma = ao.mean, ao.sigma, gi.mean, gi.sigma
     ambient_occ = alb[S] * A * (sky_sum / spp)[:, None]
     final = colour_lin.copy()
     final[S] = direct[S] + ambient_occ + alb[S] * gi_mean + emi[S]
