@@ -100,7 +100,8 @@ def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, 
     dirs = INCLUDE_DIRS if include_dirs is None else include_dirs
     path = Path(effect_path).resolve()
     key = (str(path), tuple(sorted(defs.items())), technique, tuple(str(d) for d in dirs),
-           fx.source_fingerprint([path.parent, *dirs]) if path.is_file() else None)
+           fx.source_fingerprint(dict.fromkeys(Path(d).resolve() for d in (path.parent, *dirs)))
+           if path.is_file() else None)
     hit = _COMPILED.get(key)
     if hit is not None:
         modules = {k: dataclasses.replace(m, cached=True) for k, m in hit.modules.items()}
