@@ -51,7 +51,7 @@ test: deps
 # directions per pixel, under a minute each. Bench size: 960x540 in captures/bench/, 1024 directions, or 2304
 # for the scenes whose indirect light is the noisiest relative to its mean at 400 (emitters, much sky, grazing
 # floors, dark surfaces), or 16384 for pole (its faint indirect light comes from rare hits on a thin pole):
-# 3 to 25 minutes each on two cores, about half an hour for pole.
+# 3 to 25 minutes each on two cores, about 20 minutes for pole.
 CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
   open-sky pole stairs
 NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene

@@ -143,7 +143,8 @@ def cmd_capture_render(a) -> int:
     from .capture.scene import SCENE_DIR
     scene = Path(a.scene) if a.scene.endswith(".json") else SCENE_DIR / f"{a.scene}.json"
     w, h = _size(a.size)
-    out = render(scene, w, h, a.spp, a.out, a.overwrite, progress=lambda m: print(m, file=sys.stderr))
+    out = render(scene, w, h, a.spp, a.out, a.overwrite, progress=lambda m: print(m, file=sys.stderr),
+                 light_sampling=not a.no_light_sampling)
     print(f"capture render: wrote {out}")
     return 0
 
@@ -267,6 +268,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="directions per pixel for the references (the square of an even number: 64, 256, 1024)")
     cr.add_argument("--out", help="capture folder to write (default: captures/SCENE)")
     cr.add_argument("--overwrite", action="store_true", help="replace an existing capture")
+    cr.add_argument("--no-light-sampling", action="store_true",
+                    help="find emitters by cosine-distributed rays alone (to measure what light sampling saves)")
     cr.set_defaults(func=cmd_capture_render)
     cc = cap.add_parser("crosscheck", help="recompute a rendered capture's AO and indirect references with Embree "
                                            "and test that they agree within their noise")

@@ -90,3 +90,10 @@ def test_linear_captures_declare_an_hdr_back_buffer():
     assert defs["BUFFER_COLOR_SPACE"] == "2" and defs["BUFFER_COLOR_BIT_DEPTH"] == "16"
     srgb = load_capture(REPO / "captures" / "pole")
     assert collect_definitions(srgb.width, srgb.height, srgb, {}, {})["BUFFER_COLOR_SPACE"] == "1"
+
+
+def test_capture_render_without_light_sampling(tmp_path):
+    out = tmp_path / "ep"
+    assert main(["capture", "render", "emissive-patch", "--size", "16x9", "--spp", "4", "--out", str(out),
+                 "--no-light-sampling"]) == 0
+    assert load_capture(out).reference_info["indirect"]["rays"] == 4

@@ -263,8 +263,9 @@ def find_captures(root: str | Path) -> list[Path]:
 def round_mantissa(a: np.ndarray, bits: int) -> np.ndarray:
     """`a` rounded to `bits` bits of mantissa (half floats hold 10). Noisy references are stored this way: a
     relative step of 2^-bits far below their own noise costs nothing in accuracy, and the zeroed low bits
-    make them compress (8 bits: steps of 0.4 %, against references with noise of 1 % and more; the 960x540
-    captures shrink by about a third)."""
+    make them compress (8 bits: steps of 0.4 %, against references with noise of 1 % and more; with 8 bits
+    for the values and 6 for the standard errors, demo-room's 320x180 capture of commit 2f504e5 shrinks from
+    701 to 540 kB, 23 %)."""
     a = np.asarray(a, np.float32)
     u = a.view(np.uint32).astype(np.uint64)
     drop = 23 - bits

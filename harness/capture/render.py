@@ -131,7 +131,8 @@ class _Tracer:
 class _Lights:
     """Light sampling for emissive boxes and spheres, combined with the cosine-distributed rays by multiple
     importance sampling (Veach and Guibas 1995, balance heuristic). Cosine rays alone rarely hit a small emitter
-    (the emissive patch's indirect light had 89 % relative noise at 400 directions); light samples alone blow
+    (`--no-light-sampling`: emissive-patch's indirect light has 74 % relative noise at 400 directions, 9 %
+    with them); light samples alone blow
     up where a surface touches an emitter (1/r^2). With the balance heuristic both estimators of an emitter's
     contribution become Le p_cos / (p_cos + p_light): bounded by its radiance.
 
