@@ -17,49 +17,19 @@
 // 1. Preprocessor settings (ReShade shows those whose names are 8+ characters and do not start with "_")
 // =============================================================================================================
 
-// 0 AO only | 1 + directional ambient | 2 + indirect diffuse (default) | 3 + rough specular.
-// Each step adds work: 1 four ambient lookups per slice; 2 a colour and a normal fetch per contributing sample.
-#ifndef SSILVB_FEATURES
-  #define SSILVB_FEATURES 2
+// Every compile-time setting, with its default, range, effect and cost, is in SSILVB/Settings.fxh. The ones
+// for users: SSILVB_FEATURES (0 AO | 1 + directional ambient | 2 + indirect light, default | 3 + specular),
+// SSILVB_HALF_RES (0 | 1), SSILVB_DEPTH_MIPS (1-8, default 5), SSILVB_DEBUG (0 | 1).
+#include "SSILVB/Settings.fxh"
+#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 2
+  #error "SSILVB.fx needs the SSILVB/*.fxh headers of its own release: copy the whole SSILVB folder of this release"
 #endif
-// 0 | 1: run the slice pass at half resolution (a quarter of its cost) with a depth-aware upsample.
-#ifndef SSILVB_HALF_RES
-  #define SSILVB_HALF_RES 0
-#endif
-// 0 | 1: sky and far-plane pixels return at once (1, default). 0 only for measuring what the skip saves.
-#ifndef SSILVB_SKIP_SKY
-  #define SSILVB_SKIP_SKY 1
-#endif
-// 1-8: mip levels of view depth; samples far from the pixel read coarser ones (less bandwidth).
-#ifndef SSILVB_DEPTH_MIPS
-  #define SSILVB_DEPTH_MIPS 5
-#endif
-// 0 | 1: compile the per-pixel sample classification (debug view "Sample classes"). Costs a render target.
-#ifndef SSILVB_DEBUG
-  #define SSILVB_DEBUG 0
-#endif
-// Algorithm variants kept for the bench (see SSILVB/Bitmask.fxh and SSILVB/Slices.fxh):
-//   SSILVB_SECTORS 0 cosine (default) | 1 uniform;   SSILVB_ROUNDING 0 round (default) | 1 ceil | 2 floor;
-//   SSILVB_BACKFACE 0 along the pixel's view vector (default) | 1 along the sample's view ray;
-//   SSILVB_THICKNESS_MODEL 0 constant (the paper) | 1 growing with distance (default);
-//   SSILVB_CONNECT 0 each sample alone (the paper) | 1 samples of one surface connected (default);
-//   SSILVB_VISIBILITY 0 bitmask (default) | 1 GTAO horizons | 2 HBIL (shaders/baselines/ set these);
-//   SSILVB_SKIP_FULLMASK, SSILVB_SKIP_NONEW, SSILVB_SKIP_TINY 1 (default) | 0 for measuring each skip.
-#ifndef SSILVB_TECHNIQUE
-  #define SSILVB_TECHNIQUE SSILVB
-#endif
-
 #include "SSILVB/Host.fxh"
 #include "SSILVB/Color.fxh"
 #include "SSILVB/Depth.fxh"
 #include "SSILVB/Normals.fxh"
 #include "SSILVB/Sampling.fxh"
-#include "SSILVB/Bitmask.fxh"
 #include "SSILVB/Denoise.fxh"
-
-#if SSILVB_HOST_VERSION < 1 || SSILVB_DEPTH_VERSION < 1 || SSILVB_NORMALS_VERSION < 1 || SSILVB_SAMPLING_VERSION < 1 || SSILVB_BITMASK_VERSION < 1 || SSILVB_DENOISE_VERSION < 1 || SSILVB_COLOR_VERSION < 1
-  #error "SSILVB.fx needs newer SSILVB/*.fxh headers: copy the whole SSILVB folder of this release"
-#endif
 
 #if SSILVB_HALF_RES
   #define _SSILVB_SLICE_SCALE 2

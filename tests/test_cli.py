@@ -9,6 +9,7 @@ import pytest
 
 from harness.capture import load_capture
 from harness.cli import main
+from harness.io import read_image
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -65,15 +66,14 @@ def test_info(capsys):
 
 def test_preset_applies(tmp_path, capsys):
     p = tmp_path / "p.ini"
-    p.write_text("Techniques=SSILVB@SSILVB.fx\nPreprocessorDefinitions=SSILVB_NORMAL_EDGE_ERROR=0.004\n\n"
+    p.write_text("Techniques=SSILVB@SSILVB.fx\nPreprocessorDefinitions=SSILVB_DEPTH_MIPS=4\n\n"
                  "[SSILVB.fx]\nSSILVB_DebugView=1\n")
     assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--preset", str(p),
                  "--repeat", "1"]) == 0
     info = json.loads((tmp_path / "demo-room" / "run.json").read_text())
     assert info["uniforms"]["SSILVB_DebugView"] == [1]
-    assert info["definitions"]["SSILVB_NORMAL_EDGE_ERROR"] == "0.004"
-    final = np.asarray(__import__("OpenImageIO").ImageInput.open(str(tmp_path / "demo-room" / "final.exr"))
-                       .read_image(format="float"))
+    assert info["definitions"]["SSILVB_DEPTH_MIPS"] == "4"
+    final = read_image(tmp_path / "demo-room" / "final.exr").pixels
     assert np.allclose(final[..., 0], final[..., 1])  # the depth view is grey
     p.write_text("[SSILVB.fx]\nSSILVB_FovY=400\n")
     assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path / "x"), "--preset",

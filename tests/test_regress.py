@@ -36,7 +36,7 @@ def test_bundled_captures_match_their_goldens(tmp_path):
 
 
 def test_a_one_line_change_regresses(tmp_path):
-    fx = perturbed(tmp_path, "SSILVB/Slices.fxh", "0.1 * Ps.z", "0.12 * Ps.z")
+    fx = perturbed(tmp_path, "SSILVB/Bitmask.fxh", "0.1 * smp.position.z", "0.12 * smp.position.z")
     rows = regress.regress(CAPS, fx, progress=lambda s: None)
     assert any(not r.ok and r.texture == "SSILVB_SlicesTex" for r in rows)
     assert main(["regress", "--effect", str(fx)]) == 1

@@ -1,45 +1,23 @@
-// SSILVB/Bitmask.fxh: the visibility bitmask of one slice (Therrien, Levesque, Gilet 2023).
+// SSILVB/Bitmask.fxh: the visibility bitmask of one slice (Therrien, Levesque, Gilet 2023), the visibility
+// representation of SSILVB. SSILVB/Horizons.fxh implements the same interface with two horizon angles (the
+// GTAO and HBIL baselines); SSILVB/Slices.fxh marches the samples and calls it.
 //
 // 32 sectors split the half circle of the slice around the projected normal, [n - pi/2, n + pi/2]. A depth
 // sample occludes the sectors between its front face and its back face (the front pushed back by a
 // thickness); AO is the unset fraction; a sample lights only the sectors it newly occludes.
 //
-// Sector distribution (SSILVB_SECTORS):
-//   0 cosine (default): sectors of equal cosine-weighted measure. The slice's share of the projected
-//     hemisphere at angle t is cos(t - n) |sin t| (GTAO's slice integrand), whose integral over the half
-//     circle is M = cos n + n sin n; sector coordinates are its normalised integral (the slice CDF, as in
-//     M. Salm's GT-VBAO). Unset bits / 32 is then the cosine-weighted visibility, and a fully lit slice of
-//     radiance L gives exactly L: no separate N.w term, no 2/pi hidden in an intensity constant.
-//   1 uniform: sectors uniform in angle (the paper); AO is the unset fraction of angle, and indirect light
-//     carries the explicit cosine term, normalised by the same M.
-//
-// Version history
-//   1  first version.
+// Sectors have equal cosine-weighted measure: the slice's share of the projected hemisphere at angle t is
+// cos(t - n) |sin t| (GTAO's slice integrand), whose integral over the half circle is M = cos n + n sin n;
+// sector coordinates are its normalised integral (the slice CDF, as in M. Salm's GT-VBAO). Unset bits / 32 is
+// then the cosine-weighted visibility, and a fully lit slice of radiance L gives exactly L: no separate N.w
+// term, no 2/pi hidden in an intensity constant. (Sectors uniform in angle with an explicit cosine, the
+// paper's choice, gave a mean AO error of 0.0346 against 0.0298 at commit 2c84ce5, and were retired.)
 #ifndef SSILVB_BITMASK_FXH
 #define SSILVB_BITMASK_FXH
-#define SSILVB_BITMASK_VERSION 1
 
-#ifndef SSILVB_SECTORS
-  #define SSILVB_SECTORS 0
-#endif
-#ifndef SSILVB_ROUNDING
-  #define SSILVB_ROUNDING 0
-#endif
-
-// Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that
-// the mass between two angles a, b on the same side of the view vector is |Arc(a) - Arc(b)|.
-float SSILVB_Arc(SSILVB_Slice s, float t)
-{
-    return 0.25 * (-cos(2.0 * t - s.n) + s.cosN + 2.0 * t * s.sinN);
-}
-
-// The slice's cumulative cosine-weighted distribution at angle t, in [0, 1].
-float SSILVB_CosineCDF(SSILVB_Slice s, float t)
-{
-    t = clamp(t, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
-    // The piece [n - pi/2, 0] has mass Arc(n - pi/2); beyond 0 add Arc(t), before it subtract Arc(t).
-    return saturate((t <= 0.0 ? s.below - SSILVB_Arc(s, t) : s.below + SSILVB_Arc(s, t)) / max(s.mass, 1e-6));
-}
+#include "Settings.fxh"
+#include "Host.fxh"
+#include "Sampling.fxh"
 
 // Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of the
 // direction with elevation cosine c = cos(t - n) on side `side`. The cosine distribution is evaluated from
@@ -48,68 +26,127 @@ float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
 {
     c = saturate(c); // below the tangent plane is the edge of the half circle
     float t = s.n + side * SSILVB_FastAcos(c);
-#if SSILVB_SECTORS == 0
     float sinTN = side * sqrt(1.0 - c * c);
     float cos2 = (2.0 * c * c - 1.0) * s.cosN - 2.0 * c * sinTN * s.sinN;
     float arc = 0.25 * (-cos2 + s.cosN + 2.0 * t * s.sinN);
     return saturate((t <= 0.0 ? s.below - arc : s.below + arc) * s.invMass);
-#else
-    return saturate((t - s.n + SSILVB_HALF_PI) / SSILVB_PI);
-#endif
 }
 
-// Bits of the sectors covered by [u0, u1]. SSILVB_ROUNDING: 0 round (a sector is taken when at least half
-// of it is covered: the talk's most consistent choice), 1 ceil (touched: the authors' Unity code),
-// 2 floor (covered entirely). Start and count follow Blender's correction of the paper's Algorithm 1
+// Bits of the sectors covered by [u0, u1], rounded: a sector is taken when at least half of it is covered
+// (the talk's most consistent choice; ceil darkened open planes to AO 0.98, floor gave 0.0351 against 0.0298
+// at commit 2c84ce5). Start and count follow Blender's correction of the paper's Algorithm 1
 // (eevee_horizon_scan_lib.glsl), and a full mask never shifts by 32 (undefined in HLSL and GLSL).
 uint SSILVB_SectorMask(float u0, float u1)
 {
-#if SSILVB_ROUNDING == 0
     float a = round(u0 * 32.0), b = round(u1 * 32.0);
-#elif SSILVB_ROUNDING == 1
-    float a = floor(u0 * 32.0), b = ceil(u1 * 32.0);
-#else
-    float a = ceil(u0 * 32.0), b = floor(u1 * 32.0);
-#endif
     if (b <= a)
         return 0u;
     uint count = uint(b - a);
     return count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u) << uint(a);
 }
 
-// Slice angle at cosine-distribution coordinate u (inverse of SSILVB_CosineCDF), by bisection: used once
-// per slice and sub-region to find the sub-region's centre direction. Six steps leave pi / 64 of error,
-// plenty for an ambient lookup direction.
-float SSILVB_CosineAngle(SSILVB_Slice s, float u)
+// ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
+
+// Light arrives through this representation (the march fetches normals and colour for it).
+#define SSILVB_VISIBILITY_LIGHTS 1
+
+struct SSILVB_Visibility
 {
-    float lo = s.n - SSILVB_HALF_PI, hi = s.n + SSILVB_HALF_PI;
-    [unroll] for (int i = 0; i < 6; i++)
+    uint mask;
+    // Connected samples: the previous sample on this side (prevU -1: none to connect to), its depth and its
+    // screen distance from the pixel.
+    float prevU;
+    float prevZ;
+    float prevDist;
+};
+
+SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
+{
+    SSILVB_Visibility v;
+    v.mask = 0u;
+    v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
+    return v;
+}
+
+void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v)
+{
+    v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
+}
+
+// A sample outside the search sphere (sky included): nothing to connect the next one to.
+void SSILVB_VisibilityGap(inout SSILVB_Visibility v)
+{
+    v.prevU = -1.0;
+}
+
+// A sample below the pixel's tangent plane (its back face lower still: it occludes nothing). The next
+// sample may connect to it, at the horizon.
+void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
+{
+    v.prevU = 0.5 + 0.5 * smp.side;
+    v.prevZ = smp.position.z;
+    v.prevDist = smp.dist;
+}
+
+// A sample above the tangent plane: occludes the sectors between its front and back faces, and those between
+// it and the previous sample when both lie on one surface. Returns whether it occludes a sector no earlier
+// sample did; `light` is the weight of its radiance in the slice's indirect light (the newly occluded share).
+bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
+                          SSILVB_Params prm, out float light)
+{
+#if SSILVB_THICKNESS_MODEL == 0
+    float thickness = prm.thickness;
+#else
+    // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big objects.
+    float thickness = max(prm.thickness, 0.1 * smp.position.z);
+#endif
+    // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
+    // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
+    // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
+    float b2 = smp.d2 - 2.0 * thickness * dot(smp.delta, px.V) + thickness * thickness;
+    float cB = clamp((smp.dN - thickness * px.VdotN) * rsqrt(max(b2, 1e-20)) * s.invProjLen, -1.0, 1.0);
+    float uF = SSILVB_SectorCoord(s, smp.c, smp.side);
+    float uB = cB <= 0.0 ? 0.5 + 0.5 * smp.side : SSILVB_SectorCoord(s, cB, smp.side); // below: the edge
+    float lo = min(uF, uB), hi = max(uF, uB);
+    // Connected samples. Screen-space surfaces are continuous between samples of one object: occlude the
+    // angles between them too, where a sample alone would leave the gap unlit. One object: closer in depth
+    // than the thickness, or no steeper than `continuity` over their lateral distance. The second test
+    // matters with sparse samples: the steps grow with distance, and a wall rising from the pixel's floor or
+    // seen at a grazing angle changes depth by more than the thickness from one sample to the next. A thin
+    // object well in front of a far one, at the lateral distances of neighbouring samples, stays apart.
+    // (Unconnected samples, the paper's: mean AO error 0.0349 against 0.0298 at commit 2c84ce5.)
+    float lateral = (smp.dist - v.prevDist) * smp.position.z / prm.focalPx; // view units at the sample's depth
+    if (v.prevU >= 0.0 && abs(smp.position.z - v.prevZ) <= max(thickness, prm.continuity * lateral))
     {
-        float mid = 0.5 * (lo + hi);
-        if (SSILVB_CosineCDF(s, mid) < u) lo = mid; else hi = mid;
+        lo = min(lo, v.prevU);
+        hi = max(hi, v.prevU);
     }
-    return 0.5 * (lo + hi);
+    v.prevU = uF;
+    v.prevZ = smp.position.z;
+    v.prevDist = smp.dist;
+    uint bits = SSILVB_SectorMask(lo, hi);
+    uint newBits = bits & ~v.mask;
+    light = float(SSILVB_CountBits(newBits)) / 32.0;
+    v.mask |= bits;
+    return newBits != 0u;
 }
 
-// Slice angle at sector coordinate u (inverse of SSILVB_SectorCoord).
-float SSILVB_SectorAngle(SSILVB_Slice s, float u)
+// No later sample can change anything.
+bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {
-#if SSILVB_SECTORS == 0
-    return SSILVB_CosineAngle(s, u);
-#else
-    return s.n - SSILVB_HALF_PI + u * SSILVB_PI;
-#endif
+    return v.mask == 0xFFFFFFFFu;
 }
 
-// Weight of light arriving through `bits` newly occluded sectors from the direction at slice angle t with
-// elevation cosine c = cos(t - n) (see the header comment).
-float SSILVB_SectorLightWeight(SSILVB_Slice s, uint bits, float t, float c)
+// The slice's AO: its unoccluded cosine-weighted share.
+float SSILVB_VisibilityAO(SSILVB_Visibility v, SSILVB_Slice s)
 {
-#if SSILVB_SECTORS == 0
-    return float(SSILVB_CountBits(bits)) / 32.0;
-#else
-    return float(SSILVB_CountBits(bits)) / 32.0 * SSILVB_PI * saturate(c) * abs(sin(t)) / max(s.mass, 1e-6);
-#endif
+    return 1.0 - float(SSILVB_CountBits(v.mask)) / 32.0;
+}
+
+// The unoccluded share of sub-region k of 4 (quarters of the cosine-weighted slice).
+float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
+{
+    return 1.0 - float(SSILVB_CountBits(v.mask & (0xFFu << uint(8 * k)))) / 8.0;
 }
 
 #endif // SSILVB_BITMASK_FXH

@@ -1,11 +1,7 @@
 // SSILVB/Color.fxh: the back buffer's encoding. ReShade reports it in BUFFER_COLOR_SPACE (ReShade 5+):
 // 1 sRGB (SDR, display-encoded), 2 scRGB (linear, HDR). vkBasalt defines nothing: its back buffers are SDR.
-//
-// Version history
-//   1  first version.
 #ifndef SSILVB_COLOR_FXH
 #define SSILVB_COLOR_FXH
-#define SSILVB_COLOR_VERSION 1
 
 #if defined(BUFFER_COLOR_SPACE) && (BUFFER_COLOR_SPACE == 2)
   #define SSILVB_COLOR_LINEAR 1

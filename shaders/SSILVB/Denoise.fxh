@@ -1,20 +1,12 @@
 // SSILVB/Denoise.fxh: edge-aware weights for the spatial denoiser and the depth-aware upsample.
 // A tap counts when it lies on the same surface: close in view depth relative to the centre's depth, with a
 // similar normal. Per-pixel noise (slice rotation, step jitter) then averages out over the kernel.
-//
-// Version history
-//   1  first version.
 #ifndef SSILVB_DENOISE_FXH
 #define SSILVB_DENOISE_FXH
-#define SSILVB_DENOISE_VERSION 1
 
 // Relative depth difference at which a tap's weight falls to 1/e, and the normal-agreement exponent.
-#ifndef SSILVB_DENOISE_DEPTH_SIGMA
-  #define SSILVB_DENOISE_DEPTH_SIGMA 0.02
-#endif
-#ifndef SSILVB_DENOISE_NORMAL_POWER
-  #define SSILVB_DENOISE_NORMAL_POWER 16.0
-#endif
+static const float SSILVB_DENOISE_DEPTH_SIGMA = 0.02;
+static const float SSILVB_DENOISE_NORMAL_POWER = 16.0;
 
 float SSILVB_EdgeWeight(float zCenter, float3 nCenter, float zTap, float3 nTap)
 {

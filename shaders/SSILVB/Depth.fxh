@@ -6,12 +6,8 @@
 //
 // View space here: x right, y up, z forward (distance along the view axis, > 0 in front of the camera),
 // in the unit of SSILVB_NearPlane (metres when that is set to the game's near plane in metres).
-//
-// Version history
-//   1  first version.
 #ifndef SSILVB_DEPTH_FXH
 #define SSILVB_DEPTH_FXH
-#define SSILVB_DEPTH_VERSION 1
 
 #ifndef RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN
   #define RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN 0
@@ -95,9 +91,7 @@ float SSILVB_LinearizeDepth(float raw)
 
 // Linear depth at or beyond which a pixel is sky or far plane. Tolerant on purpose: a filtered D24 far
 // plane reads 0.99999994, not 1, and reversed and infinite-far buffers end at 0.
-#ifndef SSILVB_SKY_LINEAR_DEPTH
-  #define SSILVB_SKY_LINEAR_DEPTH 0.999
-#endif
+static const float SSILVB_SKY_LINEAR_DEPTH = 0.999;
 
 // ReShade's linear depth, with anything outside [0, 1] (NaN, negative, beyond the far plane) taken as sky.
 float SSILVB_SanitizedLinearDepth(float raw)

@@ -1,11 +1,7 @@
 // SSILVB/Host.fxh: the only place where hosts differ (ReShade 5/6, GShade, vkBasalt's 2020 FX compiler,
 // and the SSILVB harness, which presents itself as ReShade 6 on Vulkan).
-//
-// Version history
-//   1  first version: host detection, D3D9 refusal, population count shim.
 #ifndef SSILVB_HOST_FXH
 #define SSILVB_HOST_FXH
-#define SSILVB_HOST_VERSION 1
 
 // Direct3D 9 (shader model 3) has no integer operations, and a visibility bitmask is made of them.
 #if defined(__RENDERER__) && (__RENDERER__ < 0xa000)

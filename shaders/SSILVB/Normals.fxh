@@ -4,23 +4,15 @@
 // the side whose two taps extrapolate best to the centre pixel (Yuwen Wu, "Accurate Normal Reconstruction
 // from Depth Buffer", atyuwen.github.io/posts/normal-reconstruction, 2022). The extrapolation is done on
 // 1/z, which is affine in screen space on a plane, so planes at any angle choose a side with zero error.
-//
-// Version history
-//   1  first version.
 #ifndef SSILVB_NORMALS_FXH
 #define SSILVB_NORMALS_FXH
-#define SSILVB_NORMALS_VERSION 1
 
 // Relative 1/z extrapolation error above which a side is taken to cross a depth edge.
-#ifndef SSILVB_NORMAL_EDGE_ERROR
-  #define SSILVB_NORMAL_EDGE_ERROR 0.002
-#endif
+static const float SSILVB_NORMAL_EDGE_ERROR = 0.002;
 // Below this error a side's two taps lie on one smooth surface: above the extrapolation error of curved
 // surfaces near their rim, below that of depth edges (tests/shaders/test_depth_normals.py holds the
 // resulting normals to 1 degree on analytic spheres, planes and creases).
-#ifndef SSILVB_NORMAL_SMOOTH_ERROR
-  #define SSILVB_NORMAL_SMOOTH_ERROR 0.05
-#endif
+static const float SSILVB_NORMAL_SMOOTH_ERROR = 0.05;
 
 // Relative error of predicting 1/z at the centre from the taps one and two pixels away on one side.
 // A tap with z <= 0 lies outside the screen: that side is unusable.

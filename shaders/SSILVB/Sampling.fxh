@@ -2,11 +2,12 @@
 // baselines), so that the bench compares the representation and nothing else: per-pixel noise, slice
 // directions, the slice frame, and the distribution of steps along a slice.
 //
-// Version history
-//   1  first version.
+// The slice's cosine-weighted measure (SSILVB_Arc, SSILVB_CosineCDF, SSILVB_CosineAngle) lives here too:
+// the bitmask's sectors and the horizons' AO both integrate it.
 #ifndef SSILVB_SAMPLING_FXH
 #define SSILVB_SAMPLING_FXH
-#define SSILVB_SAMPLING_VERSION 1
+
+#include "Settings.fxh"
 
 static const float SSILVB_PI = 3.14159265;
 static const float SSILVB_HALF_PI = 1.57079633;
@@ -24,6 +25,44 @@ float2 SSILVB_Noise(float2 pixel, int frame)
     float2 p = pixel + float(frame % 64) * float2(5.588238, 5.588238);
     return float2(SSILVB_IGN(p), SSILVB_IGN(p.yx + float2(17.0, 31.0)));
 }
+
+// The settings of the slice pass, as the including effect sets them.
+struct SSILVB_Params
+{
+    int slices;
+    int steps;          // per side
+    float radius;       // view-space units
+    float thickness;    // view-space units
+    float continuity;   // depth change per unit of lateral distance that still joins two samples
+    float power;        // step distribution exponent
+    float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
+    float2 pixelSize;   // uv size of one full-resolution pixel
+    float2 tanHalfFov;
+    float roughness;    // GGX alpha = roughness^2
+    int frame;
+};
+
+// The pixel whose slices are marched.
+struct SSILVB_Pixel
+{
+    float3 P;           // view-space position
+    float3 N;           // view-space normal
+    float3 V;           // unit vector towards the eye
+    float VdotN;
+};
+
+// A depth sample seen from the pixel.
+struct SSILVB_Sample
+{
+    float3 position;    // view space
+    float3 delta;       // position - P
+    float d2;           // |delta|^2
+    float3 w;           // unit direction from the pixel to the sample
+    float dN;           // dot(delta, N)
+    float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
+    float dist;         // screen distance from the pixel, pixels
+    float side;         // +1 or -1: which side of the slice
+};
 
 // One slice: the plane through the eye, the pixel and a screen direction.
 struct SSILVB_Slice
@@ -97,6 +136,52 @@ float SSILVB_StepDistance(int j, int steps, float jitter, float radiusPx, float 
 {
     float t = pow((float(j) + jitter) / float(steps), power);
     return 1.0 + t * max(radiusPx - 1.0, 0.0);
+}
+
+// Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that
+// the mass between two angles a, b on the same side of the view vector is |Arc(a) - Arc(b)|.
+float SSILVB_Arc(SSILVB_Slice s, float t)
+{
+    return 0.25 * (-cos(2.0 * t - s.n) + s.cosN + 2.0 * t * s.sinN);
+}
+
+// The slice's cumulative cosine-weighted distribution at angle t, in [0, 1].
+float SSILVB_CosineCDF(SSILVB_Slice s, float t)
+{
+    t = clamp(t, s.n - SSILVB_HALF_PI, s.n + SSILVB_HALF_PI);
+    // The piece [n - pi/2, 0] has mass Arc(n - pi/2); beyond 0 add Arc(t), before it subtract Arc(t).
+    return saturate((t <= 0.0 ? s.below - SSILVB_Arc(s, t) : s.below + SSILVB_Arc(s, t)) / max(s.mass, 1e-6));
+}
+
+// Slice angle at cosine-distribution coordinate u (inverse of SSILVB_CosineCDF), by bisection: used once
+// per slice and sub-region to find the sub-region's centre direction. Six steps leave pi / 64 of error,
+// plenty for an ambient lookup direction.
+float SSILVB_CosineAngle(SSILVB_Slice s, float u)
+{
+    float lo = s.n - SSILVB_HALF_PI, hi = s.n + SSILVB_HALF_PI;
+    [unroll] for (int i = 0; i < 6; i++)
+    {
+        float mid = 0.5 * (lo + hi);
+        if (SSILVB_CosineCDF(s, mid) < u) lo = mid; else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+// Samples further than 2^SSILVB_DEPTH_MIP_OFFSET pixels read coarser depth mips (XeGTAO uses 3.3).
+static const float SSILVB_DEPTH_MIP_OFFSET = 3.0;
+
+// The view-depth mip a sample `dist` pixels from the pixel reads.
+float SSILVB_DepthLod(float dist)
+{
+    return floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, float(SSILVB_DEPTH_MIPS - 1)));
+}
+
+// `uv` moved to the centre of the texel it reads in mip `lod` (as XeGTAO rounds its offsets): a depth placed
+// at another screen position than its own puts a grazing plane in front of itself.
+float2 SSILVB_TexelCentre(float2 uv, float lod, float2 pixelSize)
+{
+    float2 mipSize = floor(1.0 / (pixelSize * exp2(lod)));
+    return (floor(uv * mipSize) + 0.5) / mipSize;
 }
 
 #endif // SSILVB_SAMPLING_FXH

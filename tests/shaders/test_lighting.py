@@ -32,11 +32,9 @@ def ao_of(res):
 
 
 @pytest.mark.parametrize("effect, defines", [
-    (SSILVB, {}), (SSILVB, {"SSILVB_SECTORS": "1"}), (SSILVB, {"SSILVB_ROUNDING": "2"}),
-    (SSILVB, {"SSILVB_BACKFACE": "1"}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_CONNECT": "0"}),
+    (SSILVB, {}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_DEPTH_MIPS": "1"}),
     (GTAO, {}), (HBIL, {}),
-], ids=["default", "uniform-sectors", "floor-rounding", "sample-ray-backface", "thickness-constant", "unconnected",
-        "gtao", "hbil"])
+], ids=["default", "thickness-constant", "mips-1", "gtao", "hbil"])
 def test_open_planes_are_unoccluded(gpu, effect, defines):
     """A plane under open sky has AO = 1 (within 0.01) away from the frame border, facing or tilted."""
     for scene in ("plane-facing", "plane-open"):
@@ -48,15 +46,6 @@ def test_open_planes_are_unoccluded(gpu, effect, defines):
         assert ao[surface].min() >= 0.99, f"{scene}: AO {ao[surface].min():.4f}"
         gi = res.outputs["SSILVB_DenoisedTex"][..., :3]
         assert np.abs(gi).max() < 1e-3  # nothing on screen to bounce from
-
-
-def test_ceil_rounding_darkens_planes_as_documented(gpu):
-    """The authors' ceil rounding ("touches a sector") takes float noise at the horizon as occlusion."""
-    cap, hit = synthetic_capture("plane-open", W, H, 60.0, "reversed")
-    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_ROUNDING": "1"},
-                     uniforms={"SSILVB_Quality": "3"})
-    ao = ao_of(res)[2:-2, 2:-2][np.isfinite(hit.z)[2:-2, 2:-2]]
-    assert 0.95 < ao.mean() < 0.995
 
 
 def test_groove_matches_ray_cast_reference(gpu):
@@ -119,25 +108,20 @@ def uniform_capture(scene, value=0.5):
     return cap, hit
 
 
-@pytest.mark.parametrize("defines", [{}, {"SSILVB_SECTORS": "1"}], ids=["cosine", "uniform"])
-def test_indirect_light_is_normalised(gpu, defines):
+def test_indirect_light_is_normalised(gpu):
     """Where every occluder presents radiance L and faces the pixel, each occluded share of the cosine-weighted
     hemisphere brings exactly its share of L: indirect = L (1 - AO) per pixel, before denoising, and a fully
-    lit hemisphere gives L (normalised irradiance E / pi), not 2/pi L. Uniform sectors (the paper's
-    popcount times the cosine at the sample's direction) meet it only on average: one sample covering many
-    sectors takes one cosine for all of them."""
+    lit hemisphere gives L (normalised irradiance E / pi), not 2/pi L: the sectors have equal cosine-weighted
+    measure."""
     L = 0.5
     cap, hit = uniform_capture("groove", L)
-    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines=defines,
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
                      uniforms={"SSILVB_Quality": "2", "SSILVB_Thickness": "10"})
     s = res.outputs["SSILVB_SlicesTex"][2:-2, 2:-2]  # the outermost pixels see too little to hold it
     surface = np.isfinite(hit.z)[2:-2, 2:-2]
     gi, ao = s[..., 0][surface], s[..., 3][surface]
     err = np.abs(gi - L * (1 - ao))
-    if not defines:
-        assert err.max() < 2e-3
-    else:
-        assert err.mean() < 0.02
+    assert err.max() < 2e-3
     assert (1 - ao).max() > 0.3  # the groove does occlude: the test is not vacuous
     # Against the ray-cast reference: the bounce from the groove's walls is L times the occluded fraction.
     ys, xs, ref = reference_ao("groove", hit, min_z=2.5)

@@ -1,0 +1,73 @@
+// SSILVB/Horizons.fxh: two horizon angles per slice, the visibility representation of the baselines, with the
+// interface of SSILVB/Bitmask.fxh, so that the bench compares the representation and nothing else:
+//   SSILVB_VISIBILITY 1  GTAO (Jimenez, Wu, Pesce, Jarabo, "Practical Realtime Strategies for Accurate
+//                        Indirect Occlusion", 2016): everything below a horizon is occluded, no light;
+//   SSILVB_VISIBILITY 2  HBIL (B. Mayaux, "Horizon-Based Indirect Lighting", 2018): a sample that raises the
+//                        horizon lights the arc between the previous horizon and its own.
+#ifndef SSILVB_HORIZONS_FXH
+#define SSILVB_HORIZONS_FXH
+
+#include "Settings.fxh"
+#include "Sampling.fxh"
+
+#if SSILVB_VISIBILITY == 2
+  #define SSILVB_VISIBILITY_LIGHTS 1
+#else
+  #define SSILVB_VISIBILITY_LIGHTS 0
+#endif
+
+struct SSILVB_Visibility
+{
+    float hPos; // slice angle of the horizon on the +ortho side
+    float hNeg; // and on the -ortho side
+};
+
+SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
+{
+    SSILVB_Visibility v;
+    v.hPos = s.n + SSILVB_HALF_PI; // horizons start at the hemisphere's edge
+    v.hNeg = s.n - SSILVB_HALF_PI;
+    return v;
+}
+
+void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v) {}
+void SSILVB_VisibilityGap(inout SSILVB_Visibility v) {}
+void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp) {}
+
+// A sample counts only when it raises the horizon on its side.
+bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
+                          SSILVB_Params prm, out float light)
+{
+    float tC = SSILVB_SliceAngle(s, max(smp.c, 0.0), smp.side); // within the half circle
+    float old = smp.side > 0.0 ? v.hPos : v.hNeg;
+    bool raises = smp.side > 0.0 ? tC < v.hPos : tC > v.hNeg;
+    light = 0.0;
+    if (raises)
+    {
+#if SSILVB_VISIBILITY == 2
+        light = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(s.mass, 1e-6);
+#endif
+        if (smp.side > 0.0) v.hPos = tC; else v.hNeg = tC;
+    }
+    return raises;
+}
+
+bool SSILVB_VisibilityFull(SSILVB_Visibility v)
+{
+    return false;
+}
+
+float SSILVB_VisibilityAO(SSILVB_Visibility v, SSILVB_Slice s)
+{
+    return saturate((SSILVB_Arc(s, v.hPos) + SSILVB_Arc(s, v.hNeg)) / max(s.mass, 1e-6));
+}
+
+// The unoccluded share of sub-region k of 4: the part of the quarter [k/4, (k+1)/4] of the cosine-weighted
+// slice that lies between the horizons.
+float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
+{
+    float u0 = SSILVB_CosineCDF(s, v.hNeg), u1 = SSILVB_CosineCDF(s, v.hPos);
+    return saturate((min(u1, (k + 1) * 0.25) - max(u0, k * 0.25)) * 4.0);
+}
+
+#endif // SSILVB_HORIZONS_FXH

@@ -1,0 +1,19 @@
+// SSILVB/Roofline.fxh: the slice pass's fetch-only twin (SSILVB_FETCH_ONLY 1), for the bench's roofline: the
+// depth fetches of SSILVB/Slices.fxh's march (and, with indirect light, a normal and a colour fetch for every
+// sample: an upper bound), none of its math. Not an image: its sum only keeps the fetches alive.
+//
+// Uses the includer's accessors SSILVB_FetchViewZ, SSILVB_FetchNormal and SSILVB_FetchRadiance.
+#ifndef SSILVB_ROOFLINE_FXH
+#define SSILVB_ROOFLINE_FXH
+
+#include "Settings.fxh"
+
+void SSILVB_FetchOnly(inout float fetched, float2 suv, float lod)
+{
+    fetched += SSILVB_FetchViewZ(suv, lod);
+#if SSILVB_FEATURES >= 2
+    fetched += SSILVB_FetchNormal(suv).x + SSILVB_FetchRadiance(suv, lod).x;
+#endif
+}
+
+#endif // SSILVB_ROOFLINE_FXH

@@ -1,0 +1,71 @@
+// SSILVB/Settings.fxh: every compile-time setting of SSILVB, with its default, in one place. ReShade lists
+// the user-facing ones under "Preprocessor definitions"; the others exist for the harness's measurements.
+// Every SSILVB header includes this one first, so a header never relies on what its includer defined.
+//
+// SSILVB_VERSION numbers the effect and its headers together: SSILVB.fx refuses headers of another release.
+//
+// Version history
+//   1  first release (each header carried its own version).
+//   2  one settings header; the slice pass split into a shared march and one header per visibility
+//      representation; the settled variants (sector distribution, rounding, back face, connection) retired.
+#ifndef SSILVB_SETTINGS_FXH
+#define SSILVB_SETTINGS_FXH
+#define SSILVB_VERSION 2
+
+// ---- User-facing ---------------------------------------------------------------------------------------------
+
+// 0 AO only | 1 + directional ambient | 2 + indirect diffuse (default) | 3 + rough specular.
+// Each step adds work: 1 four ambient lookups per slice; 2 a colour and a normal fetch per contributing sample.
+#ifndef SSILVB_FEATURES
+  #define SSILVB_FEATURES 2
+#endif
+// 0 | 1: run the slice pass at half resolution (a quarter of its cost) with a depth-aware upsample.
+#ifndef SSILVB_HALF_RES
+  #define SSILVB_HALF_RES 0
+#endif
+// 1-8: mip levels of view depth; samples far from the pixel read coarser ones (less bandwidth).
+#ifndef SSILVB_DEPTH_MIPS
+  #define SSILVB_DEPTH_MIPS 5
+#endif
+// 0 | 1: compile the per-pixel sample classification (debug view "Sample classes") and the skip counters.
+// Costs two render targets.
+#ifndef SSILVB_DEBUG
+  #define SSILVB_DEBUG 0
+#endif
+
+// ---- For measurement (the bench's configurations; leave at their defaults in a game) -------------------------
+
+// 0 visibility bitmask (this effect) | 1 GTAO horizons | 2 HBIL horizons: shaders/baselines/ set it, so that
+// the baselines differ from SSILVB in the visibility representation and nothing else.
+#ifndef SSILVB_VISIBILITY
+  #define SSILVB_VISIBILITY 0
+#endif
+// The technique's name (the baselines give theirs).
+#ifndef SSILVB_TECHNIQUE
+  #define SSILVB_TECHNIQUE SSILVB
+#endif
+// Thickness of a depth sample: 1 grows with distance, max(Thickness, 0.1 z) (default) | 0 constant (the paper).
+#ifndef SSILVB_THICKNESS_MODEL
+  #define SSILVB_THICKNESS_MODEL 1
+#endif
+// The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
+// fetches of samples that set no new sector; pixels whose radius covers no other pixel.
+#ifndef SSILVB_SKIP_SKY
+  #define SSILVB_SKIP_SKY 1
+#endif
+#ifndef SSILVB_SKIP_FULLMASK
+  #define SSILVB_SKIP_FULLMASK 1
+#endif
+#ifndef SSILVB_SKIP_NONEW
+  #define SSILVB_SKIP_NONEW 1
+#endif
+#ifndef SSILVB_SKIP_TINY
+  #define SSILVB_SKIP_TINY 1
+#endif
+// 1: the slice pass's fetch-only twin (SSILVB/Roofline.fxh): the same fetches, none of the math. The bench's
+// memory floor, not an image.
+#ifndef SSILVB_FETCH_ONLY
+  #define SSILVB_FETCH_ONLY 0
+#endif
+
+#endif // SSILVB_SETTINGS_FXH
