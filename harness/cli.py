@@ -72,7 +72,8 @@ def cmd_bench(a) -> int:
     import json
     from . import bench
     from .capture import find_captures, load_capture
-    from .run import REPO, _atomic
+    from .io import atomic_write, write_text
+    from .run import REPO
     folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
     caps = [load_capture(f) for f in folders]
     caps = [c for c in caps if c.references]
@@ -86,13 +87,13 @@ def cmd_bench(a) -> int:
     print()
     print(bench.markdown(records, extras))
     if a.json:
-        _atomic(Path(a.json), lambda tmp: Path(tmp).write_text(json.dumps(records, indent=1) + "\n"))
+        write_text(a.json, json.dumps(records, indent=1) + "\n")
     if a.markdown:
-        _atomic(Path(a.markdown), lambda tmp: Path(tmp).write_text(bench.markdown(records, extras) + "\n"))
+        write_text(a.markdown, bench.markdown(records, extras) + "\n")
     if a.plot:
-        _atomic(Path(a.plot), lambda tmp: bench.pareto_plot(records, tmp))
+        atomic_write(a.plot, lambda tmp: bench.pareto_plot(records, tmp))
     if a.roofline:
-        _atomic(Path(a.roofline), lambda tmp: bench.roofline_plot(records, tmp))
+        atomic_write(a.roofline, lambda tmp: bench.roofline_plot(records, tmp))
     return 0
 
 

@@ -26,16 +26,6 @@ def relative_errors(value: np.ndarray, reference: np.ndarray) -> dict[str, float
             "gi_bias": float((v - r).mean() / scale)}
 
 
-def to_linear(srgb: np.ndarray) -> np.ndarray:
-    c = np.clip(srgb, 0, 1)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
-
-
-def to_srgb(linear: np.ndarray) -> np.ndarray:
-    c = np.clip(linear, 0, 1)
-    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055).astype(np.float32)
-
-
 def flip(reference_linear: np.ndarray, test_linear: np.ndarray) -> float:
     """Mean HDR-FLIP (NVIDIA's perceptual difference, Andersson et al. 2020, 2021) of two linear images."""
     import flip_evaluator

@@ -6,13 +6,12 @@
 """
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 import zipfile
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from .io import atomic_write
 from .run import REPO
 
 INSTALL = """SSILVB {version}: screen-space indirect lighting with a visibility bitmask
@@ -59,19 +58,14 @@ def build(out_dir: Path) -> Path:
     files = [(REPO / "shaders" / "SSILVB.fx", "Shaders/SSILVB.fx")]
     files += [(p, f"Shaders/SSILVB/{p.name}") for p in sorted((REPO / "shaders" / "SSILVB").glob("*.fxh"))]
     files += [(p, f"Presets/{p.name}") for p in sorted((REPO / "presets").glob("*.ini"))]
-    fd, tmp = tempfile.mkstemp(dir=out_dir, prefix=".SSILVB-", suffix=".zip")
-    os.close(fd)
-    try:
+
+    def write(tmp: str) -> None:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:
             for src, name in files:
                 z.write(src, name)
             z.writestr("README.txt", INSTALL.format(version=ver))
             z.write(REPO / "LICENSE", "LICENSE.txt")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, target)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    atomic_write(target, write)
     return target
 
 

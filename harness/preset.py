@@ -11,12 +11,11 @@ place (or adds it to its section) and formats it as ReShade does.
 """
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import PresetError
+from .io import write_text
 
 MAX_PRESET_BYTES = 1 << 20
 
@@ -78,14 +77,7 @@ class Preset:
 
     def write(self, path: str | Path | None = None) -> Path:
         """Write atomically (to a temporary file, then renamed over the target)."""
-        path = Path(path or self.path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(self.text())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-        return path
+        return write_text(path or self.path, self.text())
 
 
 def format_value(value) -> str:

@@ -10,18 +10,13 @@ from pathlib import Path
 import numpy as np
 
 from .errors import HarnessError
-from .run import write_image
+from .io import read_image, to_srgb, write_image
 
 
 def tile(images: list[Path], out: Path, gap: int = 4, columns: int = 3) -> None:
-    import OpenImageIO as oiio
     arrays = []
     for p in images:
-        inp = oiio.ImageInput.open(str(p))
-        if inp is None:
-            raise HarnessError(f"{p}: cannot read ({oiio.geterror()})")
-        a = np.asarray(inp.read_image(format="float"), np.float32)
-        inp.close()
+        a = read_image(p).pixels
         arrays.append(a[..., :3] if a.shape[2] >= 3 else np.repeat(a[..., :1], 3, axis=2))
     h, w = arrays[0].shape[:2]
     if any(a.shape[:2] != (h, w) for a in arrays):
@@ -37,7 +32,6 @@ def tile(images: list[Path], out: Path, gap: int = 4, columns: int = 3) -> None:
 
 def capture_thumbnail(capture: Path, out: Path, gap: int = 4) -> None:
     from .capture import load_capture
-    from .metrics import to_srgb
     cap = load_capture(capture)
     colour = cap.colour if cap.colour_encoding == "srgb" else to_srgb(cap.colour)
     panels = [np.clip(colour[..., :3], 0, 1)]

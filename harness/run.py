@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import statistics
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,6 +25,7 @@ from . import fx
 from .capture import Capture
 from .errors import HarnessError, PresetError
 from .gpu import Device, EffectRunner
+from .io import write_image, write_text
 from .preset import read_preset
 
 REPO = Path(__file__).resolve().parent.parent
@@ -223,49 +222,6 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
 # -------------------------------------------------------------------------------------------------------------
 # Writing results
 
-def _atomic(path: Path, write) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def write_image(path: Path, data: np.ndarray) -> None:
-    """EXR (float, lossless ZIP) or PNG (8-bit, clamped: the values as an SDR display shows them)."""
-    import OpenImageIO as oiio
-    data = np.ascontiguousarray(data, np.float32)
-    if data.ndim == 2:
-        data = data[..., None]
-    if path.suffix == ".png":
-        if data.shape[2] == 2:
-            data = np.concatenate([data, np.zeros_like(data[..., :1])], axis=2)
-        data = np.clip(np.nan_to_num(data[..., :3] if data.shape[2] >= 3 else data), 0, 1)
-        data = np.rint(data * 255).astype(np.uint8)
-        fmt = "uint8"
-    else:
-        fmt = "float"
-
-    def write(tmp):
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
-        if fmt == "float":
-            spec.attribute("compression", "zip")
-        out = oiio.ImageOutput.create(tmp)  # by extension: the temporary name keeps it
-        if out is None or not out.open(tmp, spec):
-            raise HarnessError(f"{path}: cannot write ({oiio.geterror()})")
-        ok = out.write_image(data)
-        out.close()
-        if not ok:
-            raise HarnessError(f"{path}: cannot write ({out.geterror()})")
-    _atomic(path, write)
-
-
 def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> list[Path]:
     """`final.exr`, `final.png`, one EXR per render target (named after the texture), `input.png` (the
     capture's colour, to put next to the output), and `run.json`."""
@@ -294,6 +250,6 @@ def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> l
         "harness_ms": result.harness_ms, "definitions": result.definitions, "uniforms": result.uniforms,
     }
     p = folder / "run.json"
-    _atomic(p, lambda tmp: Path(tmp).write_text(json.dumps(info, indent=2) + "\n"))
+    write_text(p, json.dumps(info, indent=2) + "\n")
     written.append(p)
     return written

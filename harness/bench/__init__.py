@@ -14,7 +14,8 @@ import numpy as np
 
 from ..capture import Capture
 from ..gpu import Device
-from ..metrics import ao_errors, flip, relative_errors, ssim, to_linear, to_srgb
+from ..io import to_linear, to_srgb
+from ..metrics import ao_errors, flip, relative_errors, ssim
 from ..run import REPO, run_effect
 from .configs import Config, resolve
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import read_image, write_exr, write_text
 
 FORMAT_NAME = "ssilvb-capture"
 FORMAT_VERSION = 1
@@ -194,30 +195,8 @@ def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.
     if match is None:
         raise CaptureError(f"{path}: channels {', '.join(names)}; expected "
                            + " or ".join("(" + ", ".join(cs) + ")" for cs in want))
-    data, names = read_image(path)
-    return data[..., [names.index(c) for c in match]]
-
-
-def read_image(path: Path) -> tuple[np.ndarray, list[str]]:
-    """Pixels of any image OpenImageIO reads, as (H, W, C) float32, and the channel names; the size is
-    checked before any pixel is allocated."""
-    import OpenImageIO as oiio
-    if not Path(path).is_file():
-        raise CaptureError(f"{path}: missing")
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise CaptureError(f"{path}: not a readable image ({oiio.geterror()})")
-    try:
-        spec = inp.spec()
-        if not (1 <= spec.width and 1 <= spec.height and spec.width * spec.height <= MAX_PIXELS):
-            raise CaptureError(f"{path}: image size {spec.width}x{spec.height} is out of range")
-        data = inp.read_image(format="float")
-        err = inp.geterror()
-    finally:
-        inp.close()
-    if data is None or err:
-        raise CaptureError(f"{path}: truncated or corrupt pixel data ({err or 'read failed'})")
-    return np.asarray(data, np.float32).reshape(spec.height, spec.width, -1), list(spec.channelnames)
+    image = read_image(path, CaptureError, MAX_PIXELS)
+    return image.pixels[..., [image.channels.index(c) for c in match]]
 
 
 def load_capture(folder: str | Path) -> Capture:
@@ -278,7 +257,6 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
                   overwrite: bool = False, references: dict | None = None) -> Path:
     """`references`: name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
     """Write a capture atomically: into a temporary sibling folder, then renamed into place."""
-    import OpenEXR
     folder = Path(folder)
     if folder.exists() and not overwrite:
         raise CaptureError(f"{folder}: already exists (pass overwrite=True to replace it)")
@@ -300,17 +278,14 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
     folder.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", dir=folder.parent))
     try:
-        hdr = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
         c16 = colour.astype(np.float16)
-        OpenEXR.File(hdr, {"R": c16[..., 0].copy(), "G": c16[..., 1].copy(), "B": c16[..., 2].copy()}).write(
-            str(tmp / "colour.exr"))
-        OpenEXR.File(hdr, {"Z": depth.copy()}).write(str(tmp / "depth.exr"))
+        write_exr(tmp / "colour.exr", {"R": c16[..., 0], "G": c16[..., 1], "B": c16[..., 2]})
+        write_exr(tmp / "depth.exr", {"Z": depth})
         for name, (data, _) in references.items():
             # Half floats: references are noisy estimates (sigma 1e-2), half's 1e-3 steps lose nothing.
             data = np.asarray(data, np.float32).reshape(h, w, -1).astype(np.float16)
-            chans = {c: data[..., i].copy() for i, c in enumerate(REFERENCE_KINDS[name])}
-            OpenEXR.File(hdr, chans).write(str(tmp / f"reference_{name}.exr"))
-        (tmp / "capture.json").write_text(json.dumps(meta, indent=2) + "\n")
+            write_exr(tmp / f"reference_{name}.exr", {c: data[..., i] for i, c in enumerate(REFERENCE_KINDS[name])})
+        write_text(tmp / "capture.json", json.dumps(meta, indent=2) + "\n")
         os.chmod(tmp, 0o755)
         if folder.exists():
             old = folder.with_name(f".{folder.name}.old")

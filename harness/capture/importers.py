@@ -18,13 +18,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
-from .format import MAX_PIXELS, read_image, read_json, write_capture
+from ..io import read_image
+from .format import MAX_PIXELS, read_json, write_capture
 
 SOURCES = ("frame-capture", "seri14", "reshade-cv")
 
 
 def _read_image(path: Path) -> np.ndarray:
-    return read_image(path)[0]
+    return read_image(path, CaptureError, MAX_PIXELS).pixels
 
 
 def _read_npy(path: Path) -> np.ndarray:

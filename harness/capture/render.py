@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import to_srgb
 from . import strata, synth
 from .format import round_mantissa, write_capture
 from .scene import Box, Plane, Sphere, load_scene
@@ -345,8 +346,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     enc = scene["colour_encoding"]
     colour = colour_lin.reshape(height, width, 3)
     if enc == "srgb":
-        c = np.clip(colour, 0, 1)
-        colour = np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055)
+        colour = to_srgb(colour)
     # Values with noise of 1 % and more keep 8 bits of mantissa, noise estimates 6 (format.round_mantissa).
     V, E = {"mantissa_bits": 8}, {"mantissa_bits": 6}
     q8 = lambda a: round_mantissa(a, 8)  # noqa: E731

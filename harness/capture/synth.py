@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import to_srgb
 from .format import Capture, write_capture
 from .scene import CONVENTIONS, SCENES, Box, Plane, Sphere, unit as _unit  # noqa: F401  (the primitives)
 
@@ -174,8 +175,7 @@ def shade(hit: Hit, light_dir=(-0.4, 0.8, -0.45), ambient=(0.18, 0.2, 0.24), sun
     ndl = np.clip(np.einsum("hwk,k->hw", hit.normal, l_dir), 0, None)
     lin = hit.albedo * (np.asarray(sun) * ndl[..., None] + np.asarray(ambient))
     lin = np.where(np.isfinite(hit.z)[..., None], lin, np.asarray(sky))
-    lin = np.clip(lin, 0, 1)
-    return np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055).astype(np.float32)
+    return to_srgb(lin)
 
 
 def make(scene: str, width: int, height: int, fov_y_degrees: float = 60.0, convention: str = "standard",

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import FxError
+from ..io import write_bytes
 from .parse import Effect
 from .preprocess import glslang_path
 
@@ -115,8 +116,8 @@ def compile_entry(hlsl: str, stage: str, entry: str) -> Module:
         if refl.returncode != 0:
             raise FxError(f"spirv-cross cannot reflect the module for {entry}: {refl.stderr.strip()}")
         data, reflection = spv.read_bytes(), json.loads(refl.stdout)
-    _atomic_write(spv_path, data)
-    _atomic_write(refl_path, json.dumps(reflection).encode())
+    write_bytes(spv_path, data)
+    write_bytes(refl_path, json.dumps(reflection).encode())
     return Module(stage, entry, data, reflection, False)
 
 
@@ -129,14 +130,6 @@ def _compile_message(out: str, entry: str) -> str:
     if errors:
         return "\n".join(errors[:10])
     return f"glslang failed for entry point {entry}: {out.strip()[:800]}"
-
-
-def _atomic_write(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "wb") as f:
-        f.write(data)
-    os.replace(tmp, path)
 
 
 def compile_technique(effect: Effect, technique: str | None = None) -> dict[tuple[str, str], Module]:

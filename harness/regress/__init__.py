@@ -23,7 +23,8 @@ import numpy as np
 from ..capture import Capture
 from ..errors import HarnessError
 from ..gpu import Device
-from ..run import DEFAULT_EFFECT, REPO, _atomic, run_effect, write_image
+from ..io import read_image, write_image, write_text
+from ..run import DEFAULT_EFFECT, REPO, run_effect
 
 GOLDENS = REPO / "tests" / "goldens"
 MEAN_TOLERANCE = 4e-4
@@ -68,41 +69,6 @@ def plan(captures: list[Capture]) -> list[tuple[Capture, str, dict]]:
     return out
 
 
-def _read(path: Path) -> tuple[np.ndarray, bool]:
-    """A golden and whether it is stored as half floats."""
-    import OpenImageIO as oiio
-    inp = oiio.ImageInput.open(str(path))
-    if inp is None:
-        raise HarnessError(f"{path}: cannot read golden ({oiio.geterror()})")
-    try:
-        half = inp.spec().format == "half"
-        data = inp.read_image(format="float")
-    finally:
-        inp.close()
-    if data is None:
-        raise HarnessError(f"{path}: damaged golden")
-    return np.asarray(data, np.float32), half
-
-
-def _write_golden(path: Path, data: np.ndarray) -> None:
-    """Half floats where they hold the data (colour, normals, lighting); 32-bit floats for single-channel
-    data such as view depth, whose far values exceed half's range."""
-    import OpenImageIO as oiio
-    data = np.ascontiguousarray(data, np.float32)
-    if data.ndim == 2:
-        data = data[..., None]
-    fmt = "float" if data.shape[2] == 1 or np.abs(np.nan_to_num(data)).max() > 60000 else "half"
-
-    def write(tmp):
-        spec = oiio.ImageSpec(data.shape[1], data.shape[0], data.shape[2], fmt)
-        spec.attribute("compression", "zip")
-        out = oiio.ImageOutput.create(tmp)
-        if out is None or not out.open(tmp, spec) or not out.write_image(data):
-            raise HarnessError(f"{path}: cannot write golden ({oiio.geterror()})")
-        out.close()
-    _atomic(path, write)
-
-
 def compare(out: np.ndarray, golden: np.ndarray, half: bool = True) -> tuple[float, float, float]:
     if out.shape != golden.shape:
         return float("inf"), float("inf"), 1.0
@@ -126,9 +92,9 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
                 if folder.exists():
                     shutil.rmtree(folder)
                 for tex, data in res.outputs.items():
-                    _write_golden(folder / f"{tex}.exr", data)
+                    write_image(folder / f"{tex}.exr", data, "auto")  # half floats where they hold the data
                 meta = {"device": res.device["name"], "passes_ms": res.pass_ms}
-                _atomic(meta_path, lambda tmp: Path(tmp).write_text(json.dumps(meta, indent=1) + "\n"))
+                write_text(meta_path, json.dumps(meta, indent=1) + "\n")
                 progress(f"{cap.name} {name}: goldens written to {folder}")
                 continue
             if not meta_path.is_file():
@@ -142,12 +108,12 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
                 if tex not in expected:
                     rows.append(Row(cap.name, name, tex, float("inf"), float("inf"), 1.0, False, "no golden"))
                     continue
-                golden, half = _read(folder / f"{tex}.exr")
-                mean, worst, frac = compare(res.outputs[tex], golden, half)
+                golden = read_image(folder / f"{tex}.exr")
+                mean, worst, frac = compare(res.outputs[tex], golden.pixels, golden.pixel_type == "half")
                 ok = mean <= MEAN_TOLERANCE and frac <= PIXEL_FRACTION
                 rows.append(Row(cap.name, name, tex, mean, worst, frac, ok))
                 if report is not None and (not ok or tex == "final"):  # images: the frame, and what regressed
-                    sections.append(_section(report, cap, name, tex, res.outputs[tex], golden, rows[-1]))
+                    sections.append(_section(report, cap, name, tex, res.outputs[tex], golden.pixels, rows[-1]))
             timing = "  ".join(f"{p} {res.pass_ms[p]:.2f} ms (golden {gmeta['passes_ms'].get(p, float('nan')):.2f})"
                                for p in res.pass_ms)
             bad = [r for r in rows if r.capture == cap.name and r.config == name and not r.ok]
@@ -192,4 +158,4 @@ def _write_report(report: Path, rows: list[Row], sections: list[str]) -> None:
             "error map (|difference| &times; 16), for the final frame and every texture that regressed.</p>"
             "<table><tr><th>capture</th><th>config</th><th>texture</th><th>mean</th><th>max</th>"
             f"<th>% beyond</th><th>verdict</th></tr>{table}</table>" + "".join(sections))
-    _atomic(report / "index.html", lambda tmp: Path(tmp).write_text(page))
+    write_text(report / "index.html", page)
