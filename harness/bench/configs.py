@@ -23,7 +23,6 @@ class Config:
     effect: Path = DEFAULT_EFFECT
     defines: dict = field(default_factory=dict)
     uniforms: dict = field(default_factory=dict)
-    baseline: bool = False
     preset: Path | None = None
 
     @property
@@ -69,8 +68,8 @@ def builtin() -> dict[str, Config]:
         out[f"{q}-half"] = Config(f"{q}-half", defines={"SSILVB_HALF_RES": "1"}, uniforms=u)
         # AO alone, against GTAO at the same slices and steps (both with SSILVB_FEATURES 0).
         out[f"ao-{q}"] = Config(f"ao-{q}", defines={"SSILVB_FEATURES": "0"}, uniforms=u)
-        out[f"gtao-{q}"] = Config(f"gtao-{q}", GTAO, {"SSILVB_FEATURES": "0"}, u, baseline=True)
-        out[f"hbil-{q}"] = Config(f"hbil-{q}", HBIL, {}, u, baseline=True)
+        out[f"gtao-{q}"] = Config(f"gtao-{q}", GTAO, {"SSILVB_FEATURES": "0"}, u)
+        out[f"hbil-{q}"] = Config(f"hbil-{q}", HBIL, {}, u)
         for v, d in VARIANTS.items():
             out[f"{q}-{v}"] = Config(f"{q}-{v}", defines=d, uniforms=u)
         for v, d in UNIFORM_VARIANTS.items():

@@ -255,8 +255,8 @@ def round_mantissa(a: np.ndarray, bits: int) -> np.ndarray:
 def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, camera: dict,
                   reshade_depth: dict, colour_encoding: str = "srgb", description: str = "",
                   overwrite: bool = False, references: dict | None = None) -> Path:
-    """`references`: name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
-    """Write a capture atomically: into a temporary sibling folder, then renamed into place."""
+    """Write a capture atomically: into a temporary sibling folder, then renamed into place. `references`:
+    name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
     folder = Path(folder)
     if folder.exists() and not overwrite:
         raise CaptureError(f"{folder}: already exists (pass overwrite=True to replace it)")

@@ -478,12 +478,9 @@ class EffectRunner:
     # ---------------------------------------------------------------------------------------------------------
     # Outputs
 
-    def read(self, name: str) -> np.ndarray:
-        """Mip 0 of a texture (by its .fx name) as (H, W, C) float32; "<final>" is the presented frame."""
-        return self.read_many([name])[name]
-
     def read_many(self, names: list[str]) -> dict[str, np.ndarray]:
-        """Several textures in one transfer."""
+        """Mip 0 of textures (by their .fx names) as (H, W, C) float32, in one transfer; "<final>" is the
+        presented frame."""
         imgs = []
         for name in names:
             img = self.color if name == "<final>" else self.images.get(name)
