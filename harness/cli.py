@@ -214,6 +214,7 @@ def cmd_info(a) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .capture.importers import IMPORTERS
     from .run import DEFAULT_EFFECT
     ap = argparse.ArgumentParser(prog="ssilvb", description="Run the SSILVB ReShade effect offline on Vulkan.")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -280,7 +281,8 @@ def build_parser() -> argparse.ArgumentParser:
     cc.add_argument("--spp", type=int, default=256, help="directions per pixel (the square of an even number)")
     cc.set_defaults(func=cmd_capture_crosscheck)
     ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
-    ci.add_argument("source", choices=["frame-capture", "seri14", "reshade-cv"])
+    ci.add_argument("source", choices=list(IMPORTERS),
+                    help="the add-on that saved the files: " + "; ".join(f"{n}: {i.help}" for n, i in IMPORTERS.items()))
     ci.add_argument("--depth", required=True, help="the depth file (EXR, TIFF or .npy)")
     ci.add_argument("--colour", help="the colour file (BMP, PNG, ...)")
     ci.add_argument("--meta", help="reshade-cv's meta.json")

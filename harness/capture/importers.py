@@ -1,11 +1,7 @@
 """`ssilvb capture import`: captures from the frames ReShade add-ons already save.
 
-- frame-capture (murchalloo/reshade-addons, 99-frame_capture): depth as a 32-bit float EXR with depth
-  replicated in three channels, ReShade-linearised by default (`--depth linearised`) or raw
-  (`--depth raw`), colour as BMP.
-- seri14 (cot6/reshade-addons, addon-screenshot): depth as a float TIFF, non-linear and un-reversed (the
-  add-on linearises with a far plane of 1, which leaves standard hardware depth), colour as PNG or BMP.
-- reshade-cv (jasonbunk/reshade_cv): depth as .npy (read without pickle), meta.json with fov_v_degrees.
+IMPORTERS holds one entry per add-on (its help text says what it saves); the command line takes its choices
+and help from there, so an importer is added in this file alone.
 
 None of these record the metadata a capture needs (FOV, depth convention): it comes from flags.
 Linearised depth is turned back into standard hardware depth for the far plane given, so that the capture
@@ -13,6 +9,8 @@ decodes with RESHADE_DEPTH_INPUT_IS_REVERSED=0 and that far plane.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +18,6 @@ import numpy as np
 from ..errors import CaptureError
 from ..io import read_image
 from .format import MAX_PIXELS, read_json, write_capture
-
-SOURCES = ("frame-capture", "seri14", "reshade-cv")
-
 
 def _read_image(path: Path) -> np.ndarray:
     return read_image(path, CaptureError, MAX_PIXELS).pixels
@@ -49,22 +44,70 @@ def linearised_to_standard(lin: np.ndarray, far_plane: float) -> np.ndarray:
     return (lin * far_plane / (1 - lin + lin * far_plane)).astype(np.float32)
 
 
+def _image_depth(depth_file: Path, meta_file: Path | None) -> tuple[np.ndarray, float | None]:
+    """Depth in the first channel of an image; the add-on records no field of view."""
+    return _read_image(depth_file)[..., 0], None
+
+
+def _npy_depth(depth_file: Path, meta_file: Path | None) -> tuple[np.ndarray, float | None]:
+    """Depth as .npy; the field of view from meta.json's fov_v_degrees, when given."""
+    depth, fov = _read_npy(depth_file), None
+    if meta_file is not None:
+        meta = read_json(Path(meta_file), "reshade_cv metadata")
+        v = meta.get("fov_v_degrees") if isinstance(meta, dict) else None
+        if isinstance(v, (int, float)):
+            fov = float(v)
+    return depth, fov
+
+
+def _raw_depth(depth, far_plane, depth_mode, reversed_depth, upside_down):
+    """Depth as the game's buffer held it: its convention comes from the flags."""
+    return depth, reversed_depth, upside_down
+
+
+def _frame_capture_depth(depth, far_plane, depth_mode, reversed_depth, upside_down):
+    if depth_mode == "linearised":
+        # The add-on saved ReShade's own linearised (and already flipped, un-reversed) depth.
+        return linearised_to_standard(depth, far_plane), False, False
+    return depth, reversed_depth, upside_down
+
+
+def _seri14_depth(depth, far_plane, depth_mode, reversed_depth, upside_down):
+    """Standard hardware depth, already flipped: the add-on linearises with a far plane of 1."""
+    return depth, False, False
+
+
+@dataclass(frozen=True)
+class Importer:
+    help: str  # what the add-on saves, for `ssilvb capture import --help`
+    read: Callable[[Path, Path | None], tuple[np.ndarray, float | None]]  # (depth, the FOV it records)
+    # (depth, far plane, --depth-mode, --reversed, --upside-down) -> (standard or raw depth, reversed, upside down)
+    convention: Callable[..., tuple[np.ndarray, bool, bool]]
+
+
+IMPORTERS = {
+    "frame-capture": Importer(
+        "murchalloo/reshade-addons 99-frame_capture, depth as a 32-bit float EXR in three channels, "
+        "ReShade-linearised or raw (--depth-mode), colour as BMP", _image_depth, _frame_capture_depth),
+    "seri14": Importer(
+        "cot6/reshade-addons addon-screenshot, depth as a float TIFF, non-linear and un-reversed (linearised with "
+        "a far plane of 1: standard hardware depth), colour as PNG or BMP", _image_depth, _seri14_depth),
+    "reshade-cv": Importer(
+        "jasonbunk/reshade_cv, depth as .npy read without pickle, meta.json with fov_v_degrees",
+        _npy_depth, _raw_depth),
+}
+
+
 def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path | None = None,
                    meta_file: Path | None = None, fov: float | None = None, depth_mode: str = "linearised",
                    reversed_depth: bool = False, upside_down: bool = False, far_plane: float = 1000.0,
                    near: float | None = None, overwrite: bool = False) -> Path:
-    if source not in SOURCES:
-        raise CaptureError(f"unknown source {source!r} ({', '.join(SOURCES)})")
-    if source == "reshade-cv":
-        depth = _read_npy(depth_file)
-        if meta_file is not None:
-            meta = read_json(Path(meta_file), "reshade_cv metadata")
-            v = meta.get("fov_v_degrees") if isinstance(meta, dict) else None
-            if fov is None and isinstance(v, (int, float)):
-                fov = float(v)
-    else:
-        img = _read_image(depth_file)
-        depth = img[..., 0]
+    importer = IMPORTERS.get(source)
+    if importer is None:
+        raise CaptureError(f"unknown source {source!r} ({', '.join(IMPORTERS)})")
+    depth, recorded_fov = importer.read(depth_file, meta_file)
+    if fov is None:
+        fov = recorded_fov
     if fov is None:
         raise CaptureError(f"{depth_file}: the source records no field of view: pass --fov")
     h, w = depth.shape
@@ -77,16 +120,11 @@ def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path |
         colour = np.full((h, w, 3), 0.5, np.float32)
     if not np.isfinite(depth).all():
         raise CaptureError(f"{depth_file}: holds NaN or infinite values")
-    settings = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": int(upside_down),
-                "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": float(far_plane)}
-    if source == "frame-capture" and depth_mode == "linearised":
-        # The add-on saved ReShade's own linearised (and already flipped, un-reversed) depth.
-        depth = linearised_to_standard(depth, far_plane)
-        settings.update(RESHADE_DEPTH_INPUT_IS_REVERSED=0, RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN=0)
-    elif source == "seri14":
-        settings.update(RESHADE_DEPTH_INPUT_IS_REVERSED=0, RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN=0)
-    else:
-        settings["RESHADE_DEPTH_INPUT_IS_REVERSED"] = int(reversed_depth)
+    depth, is_reversed, is_upside_down = importer.convention(depth, far_plane, depth_mode, reversed_depth,
+                                                             upside_down)
+    settings = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": int(is_upside_down),
+                "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": float(far_plane),
+                "RESHADE_DEPTH_INPUT_IS_REVERSED": int(is_reversed)}
     camera = {"fov_y_degrees": float(fov)}
     if near is not None:
         camera["near"] = float(near)

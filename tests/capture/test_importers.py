@@ -92,3 +92,11 @@ def test_importer_errors(tmp_path):
     with pytest.raises(CaptureError, match=r"small\.png: colour is 3x3, depth is 5x4"):
         import_capture("reshade-cv", tmp_path / "c", tmp_path / "d.npy", tmp_path / "small.png", fov=60)
     assert not (tmp_path / "c").exists()
+
+
+def test_the_command_line_offers_every_importer():
+    from harness.capture.importers import IMPORTERS
+    from harness.cli import build_parser
+    for name in IMPORTERS:
+        a = build_parser().parse_args(["capture", "import", name, "--depth", "d", "--out", "o", "--fov", "60"])
+        assert a.source == name
