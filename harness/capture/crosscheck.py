@@ -1,8 +1,8 @@
 """`ssilvb capture crosscheck CAPTURE`: recompute a rendered capture's AO and indirect references with a second,
 independent ray tracer (Embree 4, through the `embreex` binding) and test that the two agree within their noise.
 
-Nothing is shared with the Mitsuba renderer but the scene description, the definitions of the quantities and
-the stratified sampler (strata.py): Embree intersects a triangulation of the scene (two triangles per plane,
+Nothing is shared with the Mitsuba renderer but the scene description, the definitions of the quantities (the
+presented radiance of shading.py) and the stratified sampler (strata.py): Embree intersects a triangulation of the scene (two triangles per plane,
 twelve per box), the primary rays are cast again through pixel centres, the directions are drawn with another
 seed and another number of strata, and the sun's shadow rays are Embree occlusion queries. Spheres would need a tessellation whose error is not noise,
 so scenes with spheres are refused.
@@ -22,6 +22,7 @@ from ..errors import CaptureError
 from . import strata, synth
 from .format import load_capture
 from .scene import Box, Plane, Sphere, load_scene
+from .shading import presented
 
 LUMA = np.array([0.2126, 0.7152, 0.0722])
 PLANE_SIZE = 1000.0  # the same stand-in for an infinite plane as the Mitsuba renderer's
@@ -115,17 +116,7 @@ def estimate(scene: dict, tracer: EmbreeTracer, width: int, height: int, stride:
     rows, cols, d, t, n, geom = rows.ravel()[surf], cols.ravel()[surf], d[surf], t[surf], n[surf], geom[surf]
     n = np.where(((n * d).sum(-1) > 0)[:, None], -n, n)
     P = d * t[:, None] + n * 1e-4
-    L, E, A = (np.asarray(scene[k]) for k in ("sun_direction", "sun_irradiance", "ambient"))
     R = scene["ao_radius"]
-
-    def presented(q, nq, obj):
-        ndl = np.clip(nq @ L, 0, None)
-        vis = np.zeros(len(q), bool)
-        lit = ndl > 0
-        if lit.any():
-            vis[lit] = tracer.visible(q[lit] + nq[lit] * 1e-4, np.broadcast_to(L, (lit.sum(), 3)))
-        return tracer.albedo[obj] * (E * (ndl * vis)[:, None] / np.pi + A) + tracer.emission[obj]
-
     dirs = strata.CosineStrata(n, spp, np.random.default_rng(seed))
     ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
     for k in range(spp):
@@ -136,7 +127,7 @@ def estimate(scene: dict, tracer: EmbreeTracer, width: int, height: int, stride:
         if hm.any():
             q = P[hm] + w[hm] * th[hm, None]
             nq = np.where(((nh[hm] * w[hm]).sum(-1) > 0)[:, None], -nh[hm], nh[hm])
-            lum[hm] = presented(q, nq, gh[hm]) @ LUMA
+            lum[hm] = presented(scene, tracer.visible, q, nq, tracer.albedo[gh[hm]], tracer.emission[gh[hm]]) @ LUMA
         ao.add(k, (th >= R).astype(float))
         gi.add(k, lum)
     return rows, cols, {"ao": (ao.mean, ao.sigma), "indirect": (gi.mean, gi.sigma)}

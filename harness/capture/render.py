@@ -41,6 +41,7 @@ from ..io import to_srgb
 from . import strata, synth
 from .format import round_mantissa, write_capture
 from .scene import Box, Plane, Sphere, load_scene
+from .shading import presented
 
 MITSUBA = ("mitsuba==3.9.1", "drjit==1.5.0")
 
@@ -268,8 +269,6 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     tr = _Tracer(mi, objects)
     rng = np.random.default_rng(seed)
     cam = scene["camera"]
-    L = np.asarray(scene["sun_direction"])
-    E = np.asarray(scene["sun_irradiance"])
     A = np.asarray(scene["ambient"])
 
     d = synth.rays(width, height, cam["fov_y_degrees"]).reshape(-1, 3)
@@ -280,17 +279,8 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     n = np.where((np.einsum("ij,ij->i", n, dn) > 0)[:, None], -n, n)  # facing the camera
     z = np.where(surf, P[:, 2], np.inf)
 
-    def presented(points, normals, a, e):
-        """The radiance a game presents at surface points: albedo (sun / pi + ambient) + emission."""
-        ndl = np.clip(normals @ L, 0, None)
-        lit = ndl > 0
-        vis = np.zeros(len(points), bool)
-        if lit.any():
-            vis[lit] = tr.visible(points[lit] + normals[lit] * 1e-4, np.broadcast_to(L, (lit.sum(), 3)).copy())
-        return a * (E * (ndl * vis)[:, None] / np.pi + A) + e
-
     direct = np.zeros((len(P), 3))
-    direct[surf] = presented(P[surf], n[surf], alb[surf], 0) - alb[surf] * A
+    direct[surf] = presented(scene, tr.visible, P[surf], n[surf], alb[surf], 0) - alb[surf] * A
     colour_lin = np.where(surf[:, None], direct + alb * A + emi, A)  # the sky shows the ambient radiance
 
     # Hemisphere estimates at every surface pixel: AO within the radius, sky visibility, one bounce, from
@@ -317,7 +307,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
             if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
                 p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
                 e_hit = e_hit * (p_cos / (p_cos + lights.pdf(hitm, q)))[:, None]
-            rad[hitm] = presented(q, nq, ah[hitm], e_hit)
+            rad[hitm] = presented(scene, tr.visible, q, nq, ah[hitm], e_hit)
         rad_near = np.where((th < R)[:, None], rad, 0)
         if lights:
             # The light sample reuses this direction's stratum, with its own jitter.
