@@ -174,7 +174,7 @@ class _Lights:
                 to_c = c - P
                 d = np.linalg.norm(to_c, axis=-1)
                 axis = to_c / np.maximum(d, 1e-30)[:, None]
-                t1, t2 = synth.tangent_frame(axis)
+                t1, t2 = strata.tangent_frame(axis)
                 self.spheres.append({"c": c, "R": R, "d": d, "outside": d > R * (1 + 1e-6), "axis": axis,
                                      "t1": t1, "t2": t2, "e": e,
                                      "cos_max": np.sqrt(np.maximum(0, 1 - (R / np.maximum(d, R)) ** 2))})

@@ -1,6 +1,7 @@
 """Stratified cosine-weighted directions and the standard errors of their means: what the Mitsuba renderer
-(render.py) and the Embree cross-check (crosscheck.py) share, so that both estimate the same quantities the
-same way while tracing with different engines, seeds and numbers of strata.
+(render.py), the Embree cross-check (crosscheck.py) and the analytic ray caster's AO (synth.py) share, so that
+all estimate the same quantities the same way while tracing with different engines, seeds and numbers of
+strata.
 
 Direction k of spp = g^2 lies in cell (k // g, k % g) of a jittered grid over the unit square, mapped to a
 cosine-weighted direction (Malley's method: uniform on the disc, projected up to the hemisphere). The
@@ -15,7 +16,14 @@ import math
 import numpy as np
 
 from ..errors import CaptureError
-from . import synth
+
+
+def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit tangents completing each unit normal of (M, 3) to an orthonormal frame."""
+    helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
+    t1 = np.cross(n, helper)
+    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
+    return t1, np.cross(n, t1)
 
 
 def grid_side(spp: int) -> int:
@@ -28,14 +36,17 @@ def grid_side(spp: int) -> int:
 
 
 class CosineStrata:
-    """The stratified cosine-weighted directions around unit normals N (M, 3)."""
+    """The stratified cosine-weighted directions around unit normals N (M, 3), spp = g^2 of them (g even where
+    a StratifiedMean estimates their standard error)."""
 
     def __init__(self, normals: np.ndarray, spp: int, rng: np.random.Generator):
-        self.g = grid_side(spp)
+        self.g = math.isqrt(spp) if spp > 0 else 0
+        if self.g < 1 or self.g * self.g != spp:
+            raise CaptureError(f"{spp} directions: stratified directions need a square number")
         self.spp = spp
         self.rng = rng
         self.n = normals
-        self.t1, self.t2 = synth.tangent_frame(normals)
+        self.t1, self.t2 = tangent_frame(normals)
 
     def cell(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """Jittered coordinates (u1, u2) in grid cell k, one pair per normal."""
@@ -57,6 +68,7 @@ class StratifiedMean:
     """Running mean of one estimate per direction, with its collapsed-strata standard error."""
 
     def __init__(self, strata: CosineStrata):
+        grid_side(strata.spp)  # strata in pairs
         self.strata = strata
         self.sum = self.pair = self.prev = None
 

@@ -19,6 +19,7 @@ from ..errors import CaptureError
 from ..io import to_srgb
 from .format import Capture, write_capture
 from .scene import CONVENTIONS, SCENES, Box, Plane, Sphere, unit as _unit  # noqa: F401  (the primitives)
+from .strata import CosineStrata
 
 
 
@@ -103,31 +104,19 @@ def raycast(objects: list, width: int, height: int, fov_y_degrees: float) -> Hit
     return Hit(best, normal, albedo, pos, index)
 
 
-def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Two unit tangents completing each unit normal of (M, 3) to an orthonormal frame."""
-    helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0, 0]]), np.array([[0, 1.0, 0]]))
-    t1 = np.cross(n, helper)
-    t1 /= np.linalg.norm(t1, axis=-1, keepdims=True)
-    return t1, np.cross(n, t1)
-
-
 def ambient_occlusion(objects: list, points: np.ndarray, normals: np.ndarray, radius: float,
                       strata: int = 16, seed: int = 1) -> np.ndarray:
     """Reference AO: cosine-weighted visibility within `radius` at each point (M, 3), by ray casting the
-    exact scene with strata x strata stratified, jittered directions (Malley's method: uniform on the disc,
-    projected up to the hemisphere)."""
-    rng = np.random.default_rng(seed)
-    i, j = np.meshgrid(np.arange(strata), np.arange(strata), indexing="ij")
-    u1 = (i.ravel() + rng.random(strata * strata)) / strata
-    u2 = (j.ravel() + rng.random(strata * strata)) / strata
-    r, phi = np.sqrt(u1), 2 * np.pi * u2
-    local = np.stack([r * np.cos(phi), r * np.sin(phi), np.sqrt(np.maximum(0, 1 - u1))], axis=-1)  # (S, 3)
+    exact scene in strata x strata stratified, jittered directions per point (strata.CosineStrata, the
+    renderer's sampler)."""
     n = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
-    t1, t2 = tangent_frame(n)
-    dirs = (local[None, :, :1] * t1[:, None] + local[None, :, 1:2] * t2[:, None] + local[None, :, 2:] * n[:, None])
-    origins = (points + n * 1e-5)[:, None, :]
-    t, _, _ = intersect(objects, origins, dirs)
-    return (t >= radius).mean(axis=1)
+    dirs = CosineStrata(n, strata * strata, np.random.default_rng(seed))
+    origins = points + n * 1e-5
+    unoccluded = np.zeros(len(n))
+    for k in range(dirs.spp):
+        t, _, _ = intersect(objects, origins, dirs.direction(k))
+        unoccluded += t >= radius
+    return unoccluded / dirs.spp
 
 
 # -------------------------------------------------------------------------------------------------------------
