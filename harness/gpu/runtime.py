@@ -36,6 +36,9 @@ _BLEND = {"ZERO": vk.VK_BLEND_FACTOR_ZERO, "ONE": vk.VK_BLEND_FACTOR_ONE,
           "DESTCOLOR": vk.VK_BLEND_FACTOR_DST_COLOR, "INVDESTCOLOR": vk.VK_BLEND_FACTOR_ONE_MINUS_DST_COLOR}
 _BLEND_OP = {"ADD": vk.VK_BLEND_OP_ADD, "SUBTRACT": vk.VK_BLEND_OP_SUBTRACT,
              "REVSUBTRACT": vk.VK_BLEND_OP_REVERSE_SUBTRACT, "MIN": vk.VK_BLEND_OP_MIN, "MAX": vk.VK_BLEND_OP_MAX}
+# Descriptor kinds of a pass's bindings (EffectRunner._reflect_bindings)
+_DESCRIPTOR = {"ubo": vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "sampler": vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
+               "image": vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE}
 # spirv-cross reflection type -> (struct code, component count)
 _MEMBER = {"float": ("f", 1), "vec2": ("f", 2), "vec3": ("f", 3), "vec4": ("f", 4),
            "int": ("i", 1), "ivec2": ("i", 2), "ivec3": ("i", 3), "ivec4": ("i", 4),
@@ -190,15 +193,24 @@ class EffectRunner:
     # Passes
 
     def _create_pass(self, decl, modules: dict) -> _Pass:
-        d = self.dev.device
+        """A pass's uniform block and descriptor set (from reflection), render pass and framebuffer (its
+        targets), and graphics pipeline."""
         to_bb = not decl.render_targets
         targets = [self.backbuffer] if to_bb else [self.images[n] for n in decl.render_targets]
         p = _Pass(decl.name, decl, targets, to_bb)
         vert, frag = modules[("vert", decl.vertex_shader)], modules[("frag", decl.pixel_shader)]
         if decl.srgb_write:
             raise GpuError(f"{decl.where}: SRGBWriteEnable is outside the harness's supported subset")
+        bindings = self._reflect_bindings(p, vert, frag)
+        self._create_descriptors(p, bindings)
+        self._create_render_pass(p)
+        self._create_pipeline(p, vert, frag)
+        return p
 
-        # Descriptor bindings from reflection, merged over both stages.
+    def _reflect_bindings(self, p: _Pass, vert, frag) -> dict[int, tuple[str, str]]:
+        """Descriptor bindings from reflection, merged over both stages: binding -> (kind, name), kind being
+        "sampler" (name: the sampler), "image" (the sampler whose texture tex2Dfetch reads) or "ubo". Creates
+        the pass's uniform buffer, and refuses a pass that samples a texture it renders to."""
         bindings: dict[int, tuple[str, str]] = {}
         for m in (vert, frag):
             r = m.reflection
@@ -210,23 +222,26 @@ class EffectRunner:
                 bindings[u["binding"]] = ("ubo", u["name"])
                 members = r["types"][u["type"]]["members"]
                 if p.members and [x["name"] for x in members] != [x[0] for x in p.members]:
-                    raise GpuError(f"pass {decl.name}: vertex and pixel shader disagree on the uniform block")
+                    raise GpuError(f"pass {p.name}: vertex and pixel shader disagree on the uniform block")
                 p.members = [(x["name"], x["offset"], x["type"]) for x in members]
                 size = u["block_size"]
                 if p.ubo is None or p.ubo[2] < size:
                     buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
                     p.ubo = (buf, mem, size)
-        written = {t.name for t in targets}
+        written = {t.name for t in p.targets}
         for kind, name in bindings.values():
             if kind in ("sampler", "image"):
                 tex = self.images[self.effect.samplers[name].texture]
                 if tex.name in written:
-                    raise GpuError(f"{decl.where}: pass {decl.name} samples {tex.name}, which it also renders to")
-        kinds = {"ubo": vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-                 "sampler": vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-                 "image": vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE}
-        layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=kinds[k], descriptorCount=1,
-                                                            stageFlags=_ALL_GRAPHICS)
+                    raise GpuError(f"{p.decl.where}: pass {p.name} samples {tex.name}, which it also renders to")
+        return bindings
+
+    def _create_descriptors(self, p: _Pass, bindings: dict[int, tuple[str, str]]) -> None:
+        """The pass's descriptor set layout, pipeline layout, pool and set, written with its uniform buffer,
+        samplers and images."""
+        d = self.dev.device
+        layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=_DESCRIPTOR[k],
+                                                            descriptorCount=1, stageFlags=_ALL_GRAPHICS)
                            for b, (k, _) in sorted(bindings.items())]
         p.set_layout = vk.vkCreateDescriptorSetLayout(d, vk.VkDescriptorSetLayoutCreateInfo(
             bindingCount=len(layout_bindings), pBindings=layout_bindings or None), None)
@@ -234,7 +249,7 @@ class EffectRunner:
             setLayoutCount=1, pSetLayouts=[p.set_layout]), None)
         counts: dict[int, int] = {}
         for k, _ in bindings.values():
-            counts[kinds[k]] = counts.get(kinds[k], 0) + 1
+            counts[_DESCRIPTOR[k]] = counts.get(_DESCRIPTOR[k], 0) + 1
         sizes = [vk.VkDescriptorPoolSize(type=t, descriptorCount=n) for t, n in counts.items()]
         p.pool = vk.vkCreateDescriptorPool(d, vk.VkDescriptorPoolCreateInfo(
             maxSets=1, poolSizeCount=len(sizes),
@@ -247,36 +262,43 @@ class EffectRunner:
             if k == "ubo":
                 info = vk.VkDescriptorBufferInfo(buffer=p.ubo[0], offset=0, range=p.ubo[2])
                 writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
-                                                      descriptorType=kinds[k], pBufferInfo=[info]))
+                                                      descriptorType=_DESCRIPTOR[k], pBufferInfo=[info]))
             else:
                 tex = self.images[self.effect.samplers[name].texture]
                 info = vk.VkDescriptorImageInfo(sampler=self.samplers[name] if k == "sampler" else None,
                                                 imageView=tex.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
                 writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
-                                                      descriptorType=kinds[k], pImageInfo=[info]))
+                                                      descriptorType=_DESCRIPTOR[k], pImageInfo=[info]))
         if writes:
             vk.vkUpdateDescriptorSets(d, len(writes), writes, 0, None)
 
-        # Render pass and framebuffer.
-        load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if decl.clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
+    def _create_render_pass(self, p: _Pass) -> None:
+        """One subpass writing every target (cleared first where the pass says ClearRenderTargets), and its
+        framebuffer over the targets' mip 0."""
+        d = self.dev.device
+        load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if p.decl.clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
         attachments = [vk.VkAttachmentDescription(
             format=t.fmt.vk_format, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=load,
             storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE, stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_DONT_CARE,
             stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_DONT_CARE, initialLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
-            finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for t in targets]
+            finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for t in p.targets]
         refs = [vk.VkAttachmentReference(attachment=i, layout=vk.VK_IMAGE_LAYOUT_GENERAL)
-                for i in range(len(targets))]
+                for i in range(len(p.targets))]
         subpass = vk.VkSubpassDescription(pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
                                           colorAttachmentCount=len(refs), pColorAttachments=refs)
         p.render_pass = vk.vkCreateRenderPass(d, vk.VkRenderPassCreateInfo(
             attachmentCount=len(attachments), pAttachments=attachments, subpassCount=1, pSubpasses=[subpass]),
             None)
-        w, h = targets[0].width, targets[0].height
+        w, h = p.targets[0].width, p.targets[0].height
         p.framebuffer = vk.vkCreateFramebuffer(d, vk.VkFramebufferCreateInfo(
-            renderPass=p.render_pass, attachmentCount=len(targets), pAttachments=[t.target_view for t in targets],
-            width=w, height=h, layers=1), None)
+            renderPass=p.render_pass, attachmentCount=len(p.targets),
+            pAttachments=[t.target_view for t in p.targets], width=w, height=h, layers=1), None)
 
-        # Pipeline.
+    def _create_pipeline(self, p: _Pass, vert, frag) -> None:
+        """The fullscreen-triangle pipeline: the pass's two shader modules and blend state, viewport and
+        scissor set when recording."""
+        d = self.dev.device
+        decl = p.decl
         stages = []
         for m, bit in ((vert, vk.VK_SHADER_STAGE_VERTEX_BIT), (frag, vk.VK_SHADER_STAGE_FRAGMENT_BIT)):
             sm = vk.vkCreateShaderModule(d, vk.VkShaderModuleCreateInfo(codeSize=len(m.spirv), pCode=m.spirv), None)
@@ -288,6 +310,7 @@ class EffectRunner:
             colorBlendOp=_BLEND_OP[decl.blend_op], srcAlphaBlendFactor=_BLEND[decl.src_blend_alpha],
             dstAlphaBlendFactor=_BLEND[decl.dest_blend_alpha], alphaBlendOp=_BLEND_OP[decl.blend_op_alpha],
             colorWriteMask=decl.write_mask)
+        n = len(p.targets)
         info = vk.VkGraphicsPipelineCreateInfo(
             stageCount=2, pStages=stages,
             pVertexInputState=vk.VkPipelineVertexInputStateCreateInfo(),
@@ -300,12 +323,11 @@ class EffectRunner:
             pMultisampleState=vk.VkPipelineMultisampleStateCreateInfo(
                 rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT),
             pColorBlendState=vk.VkPipelineColorBlendStateCreateInfo(
-                logicOpEnable=vk.VK_FALSE, attachmentCount=len(targets), pAttachments=[blend] * len(targets)),
+                logicOpEnable=vk.VK_FALSE, attachmentCount=n, pAttachments=[blend] * n),
             pDynamicState=vk.VkPipelineDynamicStateCreateInfo(
                 dynamicStateCount=2, pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR]),
             layout=p.layout, renderPass=p.render_pass, subpass=0)
         p.pipeline = vk.vkCreateGraphicsPipelines(d, None, 1, [info], None)[0]
-        return p
 
     def _create_queries(self) -> None:
         self.query_pool = vk.vkCreateQueryPool(self.dev.device, vk.VkQueryPoolCreateInfo(
