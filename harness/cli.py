@@ -214,14 +214,25 @@ def cmd_info(a) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .capture.importers import IMPORTERS
     from .run import DEFAULT_EFFECT
+    effect = str(DEFAULT_EFFECT)
     ap = argparse.ArgumentParser(prog="ssilvb", description="Run the SSILVB ReShade effect offline on Vulkan.")
     sub = ap.add_subparsers(dest="cmd", required=True)
+    _add_run(sub, effect)
+    _add_compile(sub, effect)
+    _add_bench(sub)
+    _add_tune(sub)
+    _add_capture(sub)
+    _add_stress(sub)
+    _add_regress(sub, effect)
+    _add_info(sub)
+    return ap
 
+
+def _add_run(sub, default_effect: str) -> None:
     r = sub.add_parser("run", help="run the effect over captures and write its outputs")
     r.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/)")
-    r.add_argument("--effect", default=str(DEFAULT_EFFECT))
+    r.add_argument("--effect", default=default_effect)
     r.add_argument("--preset", help="ReShadePreset.ini to apply")
     r.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE", help="preprocessor definition")
     r.add_argument("--set", action="append", metavar="UNIFORM=VALUE", help="uniform value")
@@ -231,14 +242,18 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--validation", action="store_true", help="enable the Khronos validation layer")
     r.set_defaults(func=cmd_run)
 
+
+def _add_compile(sub, default_effect: str) -> None:
     c = sub.add_parser("compile", help="compile every pass and print its modules")
-    c.add_argument("--effect", default=str(DEFAULT_EFFECT))
+    c.add_argument("--effect", default=default_effect)
     c.add_argument("--preset")
     c.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE")
     c.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
     c.add_argument("--technique")
     c.set_defaults(func=cmd_compile)
 
+
+def _add_bench(sub) -> None:
     b = sub.add_parser("bench", help="run time against error for configurations over captures with references")
     b.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/ with references)")
     b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
@@ -250,6 +265,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     b.set_defaults(func=cmd_bench)
 
+
+def _add_tune(sub) -> None:
     t = sub.add_parser("tune", help="write the most accurate preset that fits a time budget on these captures")
     t.add_argument("captures", nargs="+", help="capture folders of one game")
     t.add_argument("--budget-ms", type=float, required=True, help="total GPU milliseconds per frame allowed")
@@ -262,6 +279,9 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     t.set_defaults(func=cmd_tune)
 
+
+def _add_capture(sub) -> None:
+    from .capture.importers import IMPORTERS
     cap = sub.add_parser("capture", help="render, validate captures").add_subparsers(dest="capture_cmd", required=True)
     cr = cap.add_parser("render", help="render a capture with Mitsuba 3 references from captures/scenes/SCENE.json")
     cr.add_argument("scene", help="a scene name (captures/scenes/NAME.json) or a path to a scene .json")
@@ -300,6 +320,8 @@ def build_parser() -> argparse.ArgumentParser:
     cv.add_argument("captures", nargs="+")
     cv.set_defaults(func=cmd_capture_validate)
 
+
+def _add_stress(sub) -> None:
     st = sub.add_parser("stress", help="adversarial inputs and settings through the effect, checking invariants")
     st.add_argument("--quick", action="store_true", help="the small set make test runs")
     st.add_argument("--only", nargs="+", metavar="TEXT", help="only cases whose name contains one of these")
@@ -307,18 +329,21 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     st.set_defaults(func=cmd_stress)
 
+
+def _add_regress(sub, default_effect: str) -> None:
     g = sub.add_parser("regress", help="compare every pass's output with the stored goldens")
     g.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/)")
-    g.add_argument("--effect", default=str(DEFAULT_EFFECT))
-    g.add_argument("--goldens", default=str(Path(DEFAULT_EFFECT).parent.parent / "tests" / "goldens"))
+    g.add_argument("--effect", default=default_effect)
+    g.add_argument("--goldens", default=str(Path(default_effect).parent.parent / "tests" / "goldens"))
     g.add_argument("--update", action="store_true", help="write the goldens (the only way they change)")
     g.add_argument("--report", help="write an HTML report with images into this folder")
     g.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     g.set_defaults(func=cmd_regress)
 
+
+def _add_info(sub) -> None:
     i = sub.add_parser("info", help="Vulkan devices, driver and API versions, glslang version")
     i.set_defaults(func=cmd_info)
-    return ap
 
 
 def main(argv=None) -> int:
