@@ -257,6 +257,46 @@ class _Lights:
         near[idx[inr]] += g[inr, None] * e
 
 
+def _hemisphere(scene: dict, tr: _Tracer, Ps: np.ndarray, Ns: np.ndarray, dirs: strata.CosineStrata,
+                lights: _Lights, progress):
+    """The hemisphere estimates at the shading points Ps (normals Ns) over the directions `dirs`: AO within the
+    scene's AO radius and one bounce of presented radiance (strata.StratifiedMean each), and the sums over the
+    directions of sky visibility and of the bounce from surfaces within the radius."""
+    spp, R = dirs.spp, scene["ao_radius"]
+    ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
+    sky_sum = np.zeros(len(Ps))
+    near_sum = np.zeros((len(Ps), 3))
+    started = time.monotonic()
+    for k in range(spp):
+        w = dirs.direction(k)
+        th, nh, ah, eh = tr.hit(Ps, w)
+        sky_sum += ~np.isfinite(th)
+        rad = np.zeros((len(Ps), 3))
+        hitm = np.isfinite(th)
+        if hitm.any():
+            q = Ps[hitm] + w[hitm] * th[hitm, None]
+            nq = np.where((np.einsum("ij,ij->i", nh[hitm], w[hitm]) > 0)[:, None], -nh[hitm], nh[hitm])
+            e_hit = eh[hitm]
+            if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
+                p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
+                e_hit = e_hit * (p_cos / (p_cos + lights.pdf(hitm, q)))[:, None]
+            rad[hitm] = presented(scene, tr.visible, q, nq, ah[hitm], e_hit)
+        rad_near = np.where((th < R)[:, None], rad, 0)
+        if lights:
+            # The light sample reuses this direction's stratum, with its own jitter.
+            e_all, e_near = lights.sample(tr, Ns, *dirs.cell(k), R)
+            rad += e_all
+            rad_near += e_near
+        ao.add(k, (th >= R).astype(float))
+        gi.add(k, rad)
+        near_sum += rad_near
+        if progress and (k + 1) % max(1, spp // 8) == 0:
+            el = time.monotonic() - started
+            progress(f"capture render {scene['name']}: {k + 1}/{spp} directions, {el:.0f} s, "
+                     f"about {el * (spp - k - 1) / (k + 1):.0f} s left")
+    return ao, gi, sky_sum, near_sum
+
+
 def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out: str | Path | None = None,
            overwrite: bool = False, seed: int = 7, progress=print, light_sampling: bool = True) -> Path:
     """Render `scene_path` at width x height with `spp` directions per pixel into the capture folder `out`
@@ -290,37 +330,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     R = scene["ao_radius"]
     dirs = strata.CosineStrata(Ns, spp, rng)
     lights = _Lights(objects if light_sampling else [], Ps)
-    ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
-    sky_sum = np.zeros(len(S))
-    near_sum = np.zeros((len(S), 3))
-    started = time.monotonic()
-    for k in range(spp):
-        w = dirs.direction(k)
-        th, nh, ah, eh = tr.hit(Ps, w)
-        sky_sum += ~np.isfinite(th)
-        rad = np.zeros((len(S), 3))
-        hitm = np.isfinite(th)
-        if hitm.any():
-            q = Ps[hitm] + w[hitm] * th[hitm, None]
-            nq = np.where((np.einsum("ij,ij->i", nh[hitm], w[hitm]) > 0)[:, None], -nh[hitm], nh[hitm])
-            e_hit = eh[hitm]
-            if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
-                p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
-                e_hit = e_hit * (p_cos / (p_cos + lights.pdf(hitm, q)))[:, None]
-            rad[hitm] = presented(scene, tr.visible, q, nq, ah[hitm], e_hit)
-        rad_near = np.where((th < R)[:, None], rad, 0)
-        if lights:
-            # The light sample reuses this direction's stratum, with its own jitter.
-            e_all, e_near = lights.sample(tr, Ns, *dirs.cell(k), R)
-            rad += e_all
-            rad_near += e_near
-        ao.add(k, (th >= R).astype(float))
-        gi.add(k, rad)
-        near_sum += rad_near
-        if progress and (k + 1) % max(1, spp // 8) == 0:
-            el = time.monotonic() - started
-            progress(f"capture render {scene['name']}: {k + 1}/{spp} directions, {el:.0f} s, "
-                     f"about {el * (spp - k - 1) / (k + 1):.0f} s left")
+    ao, gi, sky_sum, near_sum = _hemisphere(scene, tr, Ps, Ns, dirs, lights, progress)
 
     def per_pixel(vals, channels):
         img = np.full((width * height, channels), -1.0, np.float32)
