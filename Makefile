@@ -1,6 +1,6 @@
 # Two commands set everything up on a fresh Debian machine:
 #   make demo   installs what is missing, then runs the effect over the bundled captures
-#   make test   installs what is missing, then runs the test suite
+#   make test   installs what is missing, then lints (ruff) and runs the test suite
 # Both are idempotent and print what they install.
 
 SHELL := /bin/bash
@@ -45,6 +45,7 @@ demo: deps
 	done
 
 test: deps
+	$(VENV)/bin/ruff check harness tests
 	$(PY) -m pytest -q
 
 # Re-render every bundled capture from captures/scenes/*.json (Mitsuba 3, CPU). Test size: 320x180 at 400

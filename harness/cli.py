@@ -70,6 +70,7 @@ def cmd_compile(a) -> int:
 
 def cmd_bench(a) -> int:
     import json
+
     from . import bench
     from .capture import find_captures, load_capture
     from .io import atomic_write, write_text
@@ -255,7 +256,8 @@ def _add_compile(sub, default_effect: str) -> None:
 
 def _add_bench(sub) -> None:
     b = sub.add_parser("bench", help="run time against error for configurations over captures with references")
-    b.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/ with references)")
+    b.add_argument("captures", nargs="*",
+                   help="capture folders (default: every capture under captures/ with references)")
     b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
     b.add_argument("--repeat", type=int, default=5, help="timed runs per configuration after one warm-up")
     b.add_argument("--json", help="write the records as JSON")
@@ -301,8 +303,8 @@ def _add_capture(sub) -> None:
     cc.add_argument("--spp", type=int, default=256, help="directions per pixel (the square of an even number)")
     cc.set_defaults(func=cmd_capture_crosscheck)
     ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
-    ci.add_argument("source", choices=list(IMPORTERS),
-                    help="the add-on that saved the files: " + "; ".join(f"{n}: {i.help}" for n, i in IMPORTERS.items()))
+    sources = "; ".join(f"{name}: {importer.help}" for name, importer in IMPORTERS.items())
+    ci.add_argument("source", choices=list(IMPORTERS), help=f"the add-on that saved the files: {sources}")
     ci.add_argument("--depth", required=True, help="the depth file (EXR, TIFF or .npy)")
     ci.add_argument("--colour", help="the colour file (BMP, PNG, ...)")
     ci.add_argument("--meta", help="reshade-cv's meta.json")

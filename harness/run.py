@@ -23,7 +23,7 @@ import numpy as np
 
 from . import fx
 from .capture import Capture
-from .errors import HarnessError, PresetError
+from .errors import PresetError
 from .gpu import Device, EffectRunner
 from .io import write_image, write_text
 from .preset import read_preset

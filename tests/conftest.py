@@ -8,8 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from harness.capture import Capture
-from harness.capture import synth
+from harness.capture import Capture, synth
 from harness.gpu import Device, validation_available
 
 REPO = Path(__file__).resolve().parent.parent

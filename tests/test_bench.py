@@ -57,7 +57,8 @@ def test_unknown_config_is_an_error():
 
 def test_cli_writes_json(tmp_path, capsys):
     out = tmp_path / "b.json"
-    assert main(["bench", str(REPO / "captures" / "pole"), "--configs", "low", "--repeat", "1", "--json", str(out)]) == 0
+    assert main(["bench", str(REPO / "captures" / "pole"), "--configs", "low", "--repeat", "1",
+                 "--json", str(out)]) == 0
     recs = json.loads(out.read_text())
     assert recs[0]["config"] == "low" and np.isfinite(recs[0]["total_ms"])
     assert recs[0]["error"]["gi_rel_rmse"] is not None  # the capture carries Mitsuba references

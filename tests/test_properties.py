@@ -94,7 +94,8 @@ def test_uniform_values_are_checked(name, text):
         assert str(e).startswith("p.ini:3: ")
 
 
-json_values = st.recursive(st.none() | st.booleans() | st.integers(-10**12, 10**12) | st.floats() | st.text(max_size=20),
+json_values = st.recursive(st.none() | st.booleans() | st.integers(-10**12, 10**12) | st.floats()
+                           | st.text(max_size=20),
                            lambda c: st.lists(c, max_size=3) | st.dictionaries(st.text(max_size=8), c, max_size=3),
                            max_leaves=6)
 

@@ -116,7 +116,8 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
     r0 = records[0]
     out = [f"### Means over {len(caps)} captures ({r0['width']}x{r0['height']} first, {r0['device']}, "
            f"commit {r0['commit']})\n",
-           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | SSIM | Slices ms | total ms |",
+           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | SSIM "
+           "| Slices ms | total ms |",
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 
     def mean(vals, f=statistics.mean):
@@ -124,11 +125,12 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
         return f(vals) if vals else None
     for cfg in dict.fromkeys(r["config"] for r in records):
         rows = [r for r in records if r["config"] == cfg]
-        e = lambda k: mean([r["error"][k] for r in rows])  # noqa: E731
+        e = {k: mean([r["error"][k] for r in rows]) for k in ERROR_KEYS}
         near = mean([extras.get((r["capture"], cfg), {}).get("near_bias") for r in rows], statistics.median)
-        out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {_f(near)} "
-                   f"| {_f(e('final_flip'))} | {_f(e('final_ssim'))} "
-                   f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} | {mean([r['total_ms'] for r in rows]):.2f} |")
+        out.append(f"| {cfg} | {_f(e['ao_mae'])} | {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {_f(near)} "
+                   f"| {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
+                   f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} "
+                   f"| {mean([r['total_ms'] for r in rows]):.2f} |")
     out.append("")
     return "\n".join(out)
 
@@ -142,7 +144,8 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
         rows = [r for r in records if r["capture"] == cap]
         r0 = rows[0]
         out.append(f"### {cap} ({r0['width']}x{r0['height']}, {r0['device']}, commit {r0['commit']})\n")
-        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias | GI within radius: rel. RMSE, bias | FLIP | SSIM | skipped |")
+        out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias "
+                   "| GI within radius: rel. RMSE, bias | FLIP | SSIM | skipped |")
         out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             e = r["error"]
@@ -151,7 +154,8 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
             near = f"{_f(x.get('near_rel_rmse'))}, {_f(x.get('near_bias'))}" if x else "-"
             out.append(f"| {r['config']} | {r['total_ms']:.2f} ({r['total_ms_min']:.2f}-{r['total_ms_max']:.2f}) "
                        f"| {r['passes'].get('Slices', float('nan')):.2f} | {_f(e['ao_mae'])} | {_f(e['ao_rmse'])} "
-                       f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {near} | {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
+                       f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {near} | {_f(e['final_flip'])} "
+                       f"| {_f(e['final_ssim'])} "
                        f"| {sk or '-'} |")
         out.append("")
     return "\n".join(out)
@@ -178,7 +182,7 @@ def pareto_plot(records: list[dict], path, title: str = "") -> None:
     fig, ax = plt.subplots(figsize=(8, 5), dpi=110)
     ax.scatter(xs[~base], ys[~base], c="tab:blue", label="SSILVB")
     ax.scatter(xs[base], ys[base], c="tab:red", marker="s", label="baselines (GTAO, HBIL)")
-    for n, x, y in zip(names, xs, ys):
+    for n, x, y in zip(names, xs, ys, strict=True):
         ax.annotate(n, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
     order = np.argsort(xs)
     front, best = [], np.inf

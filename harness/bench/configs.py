@@ -88,7 +88,8 @@ def builtin() -> dict[str, Config]:
 
 
 DEFAULT_SET = ["low", "medium", "high", "ultra", "medium-half", "ao-medium", "gtao-medium", "hbil-medium",
-               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant", "medium-connect-off",
+               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant",
+               "medium-connect-off",
                "medium-fetchonly", "ao-medium-fetchonly", "medium-noskip-sky", "medium-noskip-fullmask",
                "medium-noskip-nonew", "medium-noskip-tiny"]
 

@@ -17,7 +17,8 @@ CANDIDATES = ["low", "medium", "high", "ultra", "low-half", "medium-half", "high
 
 
 def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[str] | None = None,
-         repeat: int = 3, device: str = "auto", progress=print, settings_only: bool = False) -> tuple[Config, list[dict]]:
+         repeat: int = 3, device: str = "auto", progress=print,
+         settings_only: bool = False) -> tuple[Config, list[dict]]:
     """`settings_only`: write only the configuration (a quality preset for any game), not the captures'
     depth and camera settings."""
     depth = {tuple(sorted(c.reshade_depth.items())) for c in captures}
@@ -46,16 +47,15 @@ def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[
     why = (f"lowest AO error ({best['ao_mae']:.4f}) of the {len(fitting)} configurations within {budget_ms:g} ms"
            if scored else f"the costliest within {budget_ms:g} ms (the captures have no AO reference)")
     progress(f"tune: chose {best['config'].name} ({best['ms']:.2f} ms on {records[0]['device']}): {why}")
-    write_preset(best["config"], None if settings_only else captures[0], out,
-                 f"{why} on {', '.join(c.name for c in captures)}; {records[0]['device']}")
+    write_preset(best["config"], None if settings_only else captures[0], out)
     return best["config"], summary
 
 
-def write_preset(cfg: Config, capture: Capture | None, out: Path, why: str = "") -> Path:  # noqa: ARG001
+def write_preset(cfg: Config, capture: Capture | None, out: Path) -> Path:
     """A ReShadePreset.ini for SSILVB.fx: the capture's depth settings and camera (when given), the
     configuration's definitions and uniform values."""
     eff = fx.load_effect(cfg.effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
-    # No comment lines: ReShade rewrites presets without them. `why` is what tune printed.
+    # No comment lines: ReShade rewrites presets without them (tune prints why it chose the configuration).
     p = new_preset(out)
     name = Path(cfg.effect).name
     defs = {**(capture.definitions() if capture else {}), **cfg.defines}

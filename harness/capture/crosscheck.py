@@ -2,10 +2,11 @@
 independent ray tracer (Embree 4, through the `embreex` binding) and test that the two agree within their noise.
 
 Nothing is shared with the Mitsuba renderer but the scene description, the definitions of the quantities (the
-presented radiance of shading.py) and the stratified sampler (strata.py): Embree intersects a triangulation of the scene (two triangles per plane,
-twelve per box), the primary rays are cast again through pixel centres, the directions are drawn with another
-seed and another number of strata, and the sun's shadow rays are Embree occlusion queries. Spheres would need a tessellation whose error is not noise,
-so scenes with spheres are refused.
+presented radiance of shading.py) and the stratified sampler (strata.py): Embree intersects a triangulation of
+the scene (two triangles per plane, twelve per box), the primary rays are cast again through pixel centres, the
+directions are drawn with another seed and another number of strata, and the sun's shadow rays are Embree
+occlusion queries. Spheres would need a tessellation whose error is not noise, so scenes with spheres are
+refused.
 
 Agreement means, for AO and for the indirect light's luminance, over the pixels checked:
 - the mean difference is within 4 standard errors of 0 (plus 2e-4 for the references' rounding), and
@@ -21,7 +22,7 @@ import numpy as np
 from ..errors import CaptureError
 from . import strata, synth
 from .format import load_capture
-from .scene import Box, Plane, Sphere, load_scene
+from .scene import SCENE_DIR, Box, Plane, Sphere, load_scene
 from .shading import presented
 
 LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -50,7 +51,9 @@ def triangles(obj) -> np.ndarray:
         return np.array([[q[0], q[1], q[2]], [q[0], q[2], q[3]]])
     if isinstance(obj, Box):
         lo, hi = np.asarray(obj.lo, float), np.asarray(obj.hi, float)
-        corner = lambda i: np.where([(i >> k) & 1 for k in range(3)], hi, lo)  # noqa: E731
+
+        def corner(i):  # bit k of i picks hi or lo on axis k
+            return np.where([(i >> k) & 1 for k in range(3)], hi, lo)
         quads = [(0, 2, 6, 4), (1, 3, 7, 5), (0, 1, 5, 4), (2, 3, 7, 6), (0, 1, 3, 2), (4, 5, 7, 6)]
         return np.array([tri for a, b, c, d in quads
                          for tri in ([corner(a), corner(b), corner(c)], [corner(a), corner(c), corner(d)])])
@@ -138,7 +141,7 @@ def crosscheck(capture_path: str | Path, scene_path: str | Path | None = None, s
     if not 1 <= stride <= 64:
         raise CaptureError(f"--stride must be 1 to 64, got {stride}")
     cap = load_capture(capture_path)
-    scene_path = Path(scene_path) if scene_path else Path(__file__).resolve().parents[2] / "captures" / "scenes" / f"{Path(capture_path).name}.json"
+    scene_path = Path(scene_path) if scene_path else SCENE_DIR / f"{Path(capture_path).name}.json"
     scene = load_scene(scene_path)
     if any(isinstance(o, Sphere) for o in scene["objects"]):
         raise CaptureError(f"{scene_path}: has spheres; the cross-check supports planes and boxes only")

@@ -182,7 +182,7 @@ def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.
         raise CaptureError(f"{path}: missing")
     try:
         header = OpenEXR.File(str(path), header_only=True).header()
-    except Exception as e:  # noqa: BLE001 - the library raises plain RuntimeErrors
+    except Exception as e:  # the library raises plain RuntimeErrors
         raise CaptureError(f"{path}: not a readable EXR file ({e})") from None
     lo, hi = header["dataWindow"]
     w, h = int(hi[0] - lo[0] + 1), int(hi[1] - lo[1] + 1)

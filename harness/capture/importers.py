@@ -19,6 +19,7 @@ from ..errors import CaptureError
 from ..io import read_image
 from .format import MAX_PIXELS, read_json, write_capture
 
+
 def _read_image(path: Path) -> np.ndarray:
     return read_image(path, CaptureError, MAX_PIXELS).pixels
 

@@ -44,6 +44,7 @@ from .scene import Box, Plane, Sphere, load_scene
 from .shading import presented
 
 MITSUBA = ("mitsuba==3.9.1", "drjit==1.5.0")
+LIBLLVM = ("/usr/lib/x86_64-linux-gnu/libLLVM-19.so.1", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")
 
 
 # -------------------------------------------------------------------------------------------------------------
@@ -51,7 +52,7 @@ MITSUBA = ("mitsuba==3.9.1", "drjit==1.5.0")
 
 def ensure_mitsuba():
     """Import Mitsuba in its LLVM variant, installing it (and Debian's libllvm19) the first time."""
-    if not any(Path(p).exists() for p in ("/usr/lib/x86_64-linux-gnu/libLLVM-19.so.1", "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1")):
+    if not any(Path(p).exists() for p in LIBLLVM):
         if shutil.which("apt-get") is None:
             raise CaptureError("Mitsuba's LLVM variant needs libLLVM 19 (Debian: libllvm19)")
         print("capture render: installing Debian's libllvm19 (Mitsuba's LLVM back end)", file=sys.stderr)
@@ -95,6 +96,11 @@ def _mitsuba_scene(mi, objects):
     return mi.load_dict(shapes)
 
 
+def _numpy3(c) -> np.ndarray:
+    """A Mitsuba 3-vector array as (M, 3) numpy."""
+    return np.stack([np.array(c.x), np.array(c.y), np.array(c.z)], -1)
+
+
 class _Tracer:
     """Nearest hits (with the surface's albedo and emission, from its Mitsuba BSDF and area emitter) and
     visibility, from numpy arrays."""
@@ -105,7 +111,9 @@ class _Tracer:
 
     def _ray(self, o, d, maxt):
         mi = self.mi
-        col = lambda a, i: mi.Float(np.ascontiguousarray(a[:, i], np.float32))  # noqa: E731
+
+        def col(a, i):
+            return mi.Float(np.ascontiguousarray(a[:, i], np.float32))
         ray = mi.Ray3f(mi.Point3f(*[col(o, i) for i in range(3)]), mi.Vector3f(*[col(d, i) for i in range(3)]))
         # (Ray3f's third positional argument is the time, not maxt: set maxt by name.)
         ray.maxt = mi.Float(np.ascontiguousarray(np.broadcast_to(np.minimum(maxt, 3e38), (len(o),)), np.float32))
@@ -121,10 +129,9 @@ class _Tracer:
         # One kernel for everything: converting the lazy arrays one by one re-traced the rays for each.
         dr.eval(valid, si.t, si.n, alb, emi)
         valid = np.array(valid)
-        as_np = lambda c: np.stack([np.array(c.x), np.array(c.y), np.array(c.z)], -1)  # noqa: E731
         t = np.where(valid, np.array(si.t), np.inf)
         mask = valid[:, None]
-        return t, as_np(si.n), np.where(mask, as_np(alb), 0), np.where(mask, as_np(emi), 0)
+        return t, _numpy3(si.n), np.where(mask, _numpy3(alb), 0), np.where(mask, _numpy3(emi), 0)
 
     def visible(self, o, d, maxt=np.inf):
         return ~np.array(self.scene.ray_test(self._ray(o, d, maxt)))
@@ -349,7 +356,9 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         colour = to_srgb(colour)
     # Values with noise of 1 % and more keep 8 bits of mantissa, noise estimates 6 (format.round_mantissa).
     V, E = {"mantissa_bits": 8}, {"mantissa_bits": 6}
-    q8 = lambda a: round_mantissa(a, 8)  # noqa: E731
+
+    def q8(a):
+        return round_mantissa(a, 8)
     refs = {
         "ao": (per_pixel(ao_mean, 1)[..., 0], {"radius": R, "rays": spp}),
         "ao_sigma": (round_mantissa(per_pixel(ao_sigma, 1)[..., 0], 6), {"rays": spp, **E}),

@@ -104,12 +104,12 @@ def load_scene(path: str | Path) -> dict:
                                                                                   -1e6, 1e6), albedo, emission)
         elif kind == "box":
             lo, hi = _vec(o.get("lo"), 3, f"{where}.lo"), _vec(o.get("hi"), 3, f"{where}.hi")
-            if any(a >= b for a, b in zip(lo, hi)):
+            if any(a >= b for a, b in zip(lo, hi, strict=True)):
                 raise CaptureError(f"{where}: box lo must be below hi on every axis")
             obj = Box(lo, hi, albedo, emission)
         elif kind == "sphere":
-            obj = Sphere(_vec(o.get("centre"), 3, f"{where}.centre"), _num(o.get("radius"), f"{where}.radius", 1e-6, 1e6),
-                         albedo, emission)
+            obj = Sphere(_vec(o.get("centre"), 3, f"{where}.centre"),
+                         _num(o.get("radius"), f"{where}.radius", 1e-6, 1e6), albedo, emission)
         else:
             raise CaptureError(f"{where}: type must be plane, box or sphere")
         scene["objects"].append(obj)

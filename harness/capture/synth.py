@@ -18,9 +18,9 @@ import numpy as np
 from ..errors import CaptureError
 from ..io import to_srgb
 from .format import Capture, write_capture
-from .scene import CONVENTIONS, SCENES, Box, Plane, Sphere, unit as _unit  # noqa: F401  (the primitives)
+from .scene import CONVENTIONS, SCENES, Box, Plane
+from .scene import unit as _unit
 from .strata import CosineStrata
-
 
 
 @dataclass

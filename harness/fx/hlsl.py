@@ -143,4 +143,4 @@ def compile_technique(effect: Effect, technique: str | None = None) -> dict[tupl
                 wanted.append(key)
     with ThreadPoolExecutor(max_workers=max(1, min(len(wanted), os.cpu_count() or 1))) as pool:
         mods = list(pool.map(lambda k: compile_entry(hlsl, *k), wanted))
-    return dict(zip(wanted, mods))
+    return dict(zip(wanted, mods, strict=True))

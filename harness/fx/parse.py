@@ -617,7 +617,7 @@ def _arith(op: str, a, b, where: str):
         lb = b if isinstance(b, list) else [b] * len(a)
         if len(la) != len(lb):
             raise FxError("vector sizes differ in arithmetic", where)
-        return [_arith(op, x, y, where) for x, y in zip(la, lb)]
+        return [_arith(op, x, y, where) for x, y in zip(la, lb, strict=True)]
     for x in (a, b):
         if isinstance(x, (str, bool)):
             raise FxError(f"arithmetic on a non-number ({x!r})", where)

@@ -133,7 +133,7 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
         cmd.append(str(staged))
         proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp, timeout=60)
         staged_prefix = {str(tmp / "src"): str(root)}
-        staged_prefix.update({str(d): str(Path(inc).resolve()) for d, inc in zip(extra, include_dirs)})
+        staged_prefix.update({str(d): str(Path(inc).resolve()) for d, inc in zip(extra, include_dirs, strict=True)})
 
         def unstage(name: str) -> str:
             p = os.path.normpath(os.path.join(tmp, name) if not os.path.isabs(name) else name)

@@ -32,7 +32,7 @@ def _instance_layers() -> set[str]:
     try:
         return {(lp.layerName if isinstance(lp.layerName, str) else vk.ffi.string(lp.layerName).decode())
                 for lp in vk.vkEnumerateInstanceLayerProperties()}
-    except Exception:  # noqa: BLE001 - a loader without layers
+    except Exception:  # a loader without layers
         return set()
 
 

@@ -395,13 +395,13 @@ class EffectRunner:
         d = self.dev.device
         if data is not None:
             mapped = vk.vkMapMemory(d, mem, 0, total, 0)
-            for off, raw in zip(offsets, data):
+            for off, raw in zip(offsets, data, strict=True):
                 mapped[off:off + len(raw)] = raw
             vk.vkUnmapMemory(d, mem)
         cmd = self.dev.command_buffer()
         vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
         _memory_barrier(cmd)
-        for img, off in zip(images, offsets):
+        for img, off in zip(images, offsets, strict=True):
             region = vk.VkBufferImageCopy(bufferOffset=off, bufferRowLength=0, bufferImageHeight=0,
                                           imageSubresource=_layers(0), imageOffset=vk.VkOffset3D(x=0, y=0, z=0),
                                           imageExtent=vk.VkExtent3D(width=img.width, height=img.height, depth=1))
@@ -417,7 +417,7 @@ class EffectRunner:
             return []
         mapped = vk.vkMapMemory(d, mem, 0, total, 0)
         out = [bytes(mapped[off:off + img.width * img.height * img.fmt.texel_bytes])
-               for img, off in zip(images, offsets)]
+               for img, off in zip(images, offsets, strict=True)]
         vk.vkUnmapMemory(d, mem)
         return out
 
@@ -481,7 +481,8 @@ class EffectRunner:
         try:
             for run in range(warmup + repeat):
                 vk.vkResetCommandBuffer(cmd, 0)
-                vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+                vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(
+                    flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
                 self._record(cmd)
                 vk.vkEndCommandBuffer(cmd)
                 self.dev.submit_and_wait(cmd)
@@ -510,7 +511,7 @@ class EffectRunner:
                 raise GpuError(f"the effect has no texture named {name!r}")
             imgs.append(img)
         raws = self._transfer(imgs)
-        return {n: decode(i.fmt, r, i.width, i.height) for n, i, r in zip(names, imgs, raws)}
+        return {n: decode(i.fmt, r, i.width, i.height) for n, i, r in zip(names, imgs, raws, strict=True)}
 
     def render_targets(self) -> list[str]:
         """Textures the technique renders to, in pass order."""

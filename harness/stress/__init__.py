@@ -40,7 +40,7 @@ class Case:
     fov: float = 60.0
     time_limit_s: float = 60.0
 
-    def resized(self, w: int, h: int) -> "Case":
+    def resized(self, w: int, h: int) -> Case:
         return Case(**{**self.__dict__, "width": w, "height": h, "name": f"{self.name}@{w}x{h}"})
 
 
@@ -228,7 +228,8 @@ def run_stress(cases: list[Case], out: Path, device: str = "auto", progress=prin
                 where = f" -> {write_failure(small, check(small, dev) or problems, out)}"
             results.append((case, problems, dt))
             progress(f"[{i}/{len(cases)}] {case.name:36} {case.width}x{case.height:<5} "
-                     f"{'FAIL' if problems else 'ok':4} {dt:6.2f} s" + (f"  {'; '.join(problems)}{where}" if problems else ""))
+                     f"{'FAIL' if problems else 'ok':4} {dt:6.2f} s"
+                     + (f"  {'; '.join(problems)}{where}" if problems else ""))
     return results
 
 

@@ -7,11 +7,10 @@ import json
 
 import pytest
 
+from conftest import REPO
 from harness.capture.crosscheck import crosscheck
 from harness.capture.scene import SCENE_DIR
 from harness.errors import CaptureError
-
-from conftest import REPO
 
 FENCE = REPO / "captures" / "fence"
 

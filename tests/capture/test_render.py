@@ -32,7 +32,8 @@ def test_gbuffer_matches_the_analytic_ray_caster(rendered):
     surface = np.isfinite(hit.z)
     # (A ray through a box's edge may be given either face's normal by the two tracers.)
     assert (angle_deg(rendered.references["normals"][surface], hit.normal[surface]) < 0.1).mean() > 0.99
-    assert (np.abs(rendered.references["albedo"][surface] - hit.albedo[surface]).max(axis=-1) < 1e-3).mean() > 0.99  # half floats
+    albedo_error = np.abs(rendered.references["albedo"][surface] - hit.albedo[surface]).max(axis=-1)
+    assert (albedo_error < 1e-3).mean() > 0.99  # half floats
 
 
 def test_ao_agrees_with_the_independent_ray_caster(rendered):
@@ -55,7 +56,8 @@ def test_references_are_consistent(rendered):
     assert (r["indirect_near"][s] <= r["indirect"][s] + 1e-3).all() and (r["indirect_near"][s] >= 0).all()
     # Ground truth = direct + occluded ambient + albedo x indirect: brighter than the presented frame's direct
     # part, and the presented frame (unoccluded ambient) is brighter than its occluded-ambient version.
-    assert (r["ambient"][s] <= r["albedo"][s] * np.asarray(load_scene(SCENE_DIR / "demo-room.json")["ambient"]) + 1e-3).all()
+    ambient = np.asarray(load_scene(SCENE_DIR / "demo-room.json")["ambient"])
+    assert (r["ambient"][s] <= r["albedo"][s] * ambient + 1e-3).all()
     assert np.isfinite(r["final"]).all()
     assert rendered.reference_info["ao"]["radius"] == 1.5 and rendered.reference_info["ao"]["rays"] == 64
 
@@ -64,7 +66,8 @@ def test_references_are_consistent(rendered):
     (lambda s: s.update(objects=[]), "objects must be a list of 1 to"),
     (lambda s: s["objects"].append({"type": "cone"}), "type must be plane, box or sphere"),
     (lambda s: s["objects"].append({"type": "box", "lo": [0, 0, 0], "hi": [0, 1, 1]}), "box lo must be below hi"),
-    (lambda s: s["objects"].append({"type": "sphere", "centre": [0, 0, "x"], "radius": 1}), "centre: expected 3 numbers"),
+    (lambda s: s["objects"].append({"type": "sphere", "centre": [0, 0, "x"], "radius": 1}),
+     "centre: expected 3 numbers"),
     (lambda s: s.update(depth="sideways"), "depth must be one of"),
     (lambda s: s["camera"].update(fov_y_degrees=0), "camera.fov_y_degrees: expected a number in"),
 ])
@@ -103,10 +106,13 @@ def test_light_sampling_agrees_with_cosine_rays_alone(tmp_path):
     s = mis.references["ao"] >= 0
     for name in ("indirect", "indirect_near"):
         a, b = mis.references[name][s].astype(float), cos.references[name][s].astype(float)
-        se = np.sqrt(((mis.references["indirect_sigma"][s].astype(float) ** 2).sum(0)
-                      + (cos.references["indirect_sigma"][s].astype(float) ** 2).sum(0))) / s.sum()
+        se = np.sqrt((mis.references["indirect_sigma"][s].astype(float) ** 2).sum(0)
+                      + (cos.references["indirect_sigma"][s].astype(float) ** 2).sum(0)) / s.sum()
         assert (np.abs(a.mean(0) - b.mean(0)) < 4 * se + 2e-3 * b.mean(0)).all(), (name, a.mean(0), b.mean(0), se)
-    rel = lambda c: np.sqrt((c.references["indirect_sigma"][s].astype(float) ** 2).mean()) / c.references["indirect"][s].mean()  # noqa: E731
+
+    def rel(c):  # relative noise of the indirect light
+        sigma = np.sqrt((c.references["indirect_sigma"][s].astype(float) ** 2).mean())
+        return sigma / c.references["indirect"][s].mean()
     assert rel(mis) < 0.5 * rel(cos)  # with a quarter of the directions
 
 

@@ -52,7 +52,7 @@ def test_every_module_is_valid_spirv():
     mods = fx.compile_technique(eff)
     assert mods
     with tempfile.TemporaryDirectory() as tmp:
-        for (stage, entry), m in mods.items():
+        for (_, entry), m in mods.items():
             p = Path(tmp) / f"{entry}.spv"
             p.write_bytes(m.spirv)
             r = subprocess.run(["spirv-val", "--target-env", "vulkan1.1", str(p)], capture_output=True, text=True)
@@ -161,12 +161,17 @@ def test_an_unchanged_effect_is_reused_in_process(tmp_path, monkeypatch):
     """compile_effect preprocesses an effect once per process and set of definitions; editing any source
     file (new size or modification time) makes it preprocess again."""
     import shutil
+
     from harness import run
     src = tmp_path / "fx"
     shutil.copytree(DEFAULT_EFFECT.parent, src)
     calls = []
     real = fx.preprocess
-    monkeypatch.setattr(fx, "load_effect", lambda *a, **k: calls.append(1) or fx.parse(real(Path(a[0]), a[1], list(a[2])), str(a[0])))
+
+    def counted_load_effect(path, definitions, include_dirs=()):
+        calls.append(1)
+        return fx.parse(real(Path(path), definitions, list(include_dirs)), str(path))
+    monkeypatch.setattr(fx, "load_effect", counted_load_effect)
     defs = fx.reshade_macros(96, 54)
     first = run.compile_effect(src / "SSILVB.fx", definitions=defs)
     second = run.compile_effect(src / "SSILVB.fx", definitions=defs)

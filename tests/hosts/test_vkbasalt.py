@@ -95,7 +95,9 @@ def compile_errors(log: str) -> list[str]:
 
 def test_ssilvb_compiles_and_runs_in_vkbasalt(xvfb, tmp_path):
     display, fbfile = xvfb
-    magenta = lambda img: (np.abs(img[120, 160].astype(int) - [255, 0, 255]) <= 2).all()  # noqa: E731
+
+    def magenta(img):
+        return (np.abs(img[120, 160].astype(int) - [255, 0, 255]) <= 2).all()
     log, img = run_vkbasalt(display, fbfile, tmp_path, DEFAULT_EFFECT, "SSILVB_DebugView = 8\n", magenta)
     assert not compile_errors(log), "\n".join(compile_errors(log))
     # Every pass of the technique (as the harness reads it from the .fx with vkBasalt's macros) was built.
