@@ -11,6 +11,7 @@ import pytest
 from conftest import REPO, synthetic_capture
 from harness import run_effect
 from harness.capture import load_capture, synth
+from harness.io import to_linear, to_srgb
 
 W, H = 128, 72
 SSILVB = REPO / "shaders" / "SSILVB.fx"
@@ -103,8 +104,7 @@ def test_continuity_closes_the_gaps_of_sparse_samples(gpu):
 def uniform_capture(scene, value=0.5):
     """A scene whose every surface presents the same linear radiance `value` (sRGB-encoded in the capture)."""
     cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
-    enc = 1.055 * value ** (1 / 2.4) - 0.055
-    cap.colour = np.full_like(cap.colour, enc, dtype=np.float32)
+    cap.colour = np.full_like(cap.colour, to_srgb(np.float64(value)), dtype=np.float32)
     return cap, hit
 
 
@@ -137,7 +137,7 @@ def test_energy_bound(gpu):
         cap.colour = rng.random(cap.colour.shape).astype(np.float32)  # any colours, bright specks included
         res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "3"},
                          uniforms={"SSILVB_Quality": "3", "SSILVB_Thickness": "10"})
-        lmax = ((cap.colour.max() + 0.055) / 1.055) ** 2.4
+        lmax = to_linear(cap.colour.max())
         for tex in ("SSILVB_SlicesTex", "SSILVB_DenoisedTex"):
             gi = res.outputs[tex][..., :3]
             assert np.isfinite(gi).all() and gi.min() >= 0.0
