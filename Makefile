@@ -51,11 +51,11 @@ test: deps
 # Re-render every bundled capture from captures/scenes/*.json (Mitsuba 3, CPU). Test size: 320x180 at 400
 # directions per pixel, under a minute each. Bench size: 960x540 in captures/bench/, 1024 directions, or 2304
 # for the scenes whose indirect light is the noisiest relative to its mean at 400 (emitters, much sky, grazing
-# floors, dark surfaces), or 16384 for pole (its faint indirect light comes from rare hits on a thin pole):
+# floors, dark surfaces, night), or 16384 for pole (its faint indirect light comes from rare hits on a thin pole):
 # 3 to 25 minutes each on two cores, about 20 minutes for pole.
 CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
-  open-sky pole stairs
-NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene
+  open-sky pole stairs sun-no-ambient lamp-room night-street game-ao hdr-plaza
+NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene night-street
 FAINT_SCENES := pole
 captures: venv
 	@for s in $(CAPTURE_SCENES); do \

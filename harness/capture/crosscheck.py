@@ -145,6 +145,9 @@ def crosscheck(capture_path: str | Path, scene_path: str | Path | None = None, s
     scene = load_scene(scene_path)
     if any(isinstance(o, Sphere) for o in scene["objects"]):
         raise CaptureError(f"{scene_path}: has spheres; the cross-check supports planes and boxes only")
+    if scene.get("game_ao_radius") is not None:
+        raise CaptureError(f"{scene_path}: darkens its ambient term with the game's own AO, which the cross-check "
+                           "does not model")
     for k in ("ao", "ao_sigma", "indirect", "indirect_sigma"):
         if k not in cap.references:
             raise CaptureError(f"{capture_path}: has no '{k}' reference to cross-check")

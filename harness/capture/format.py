@@ -42,7 +42,7 @@ CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6,
 # References a capture may carry, with their channels; -1 where there is none (sky, unsampled pixels).
 REFERENCE_KINDS = {"ao": ("AO",), "ao_sigma": ("AO",), "indirect": ("R", "G", "B"),
                    "indirect_sigma": ("R", "G", "B"), "indirect_near": ("R", "G", "B"),
-                   "ambient": ("R", "G", "B"), "final": ("R", "G", "B"),
+                   "ambient": ("R", "G", "B"), "presented_ambient": ("R", "G", "B"), "final": ("R", "G", "B"),
                    "normals": ("X", "Y", "Z"), "albedo": ("R", "G", "B")}
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 

@@ -264,14 +264,31 @@ class _Lights:
         near[idx[inr]] += g[inr, None] * e
 
 
+def _game_ao(scene: dict, tr: _Tracer, points: np.ndarray, normals: np.ndarray, rng) -> np.ndarray | None:
+    """The game's own AO at surface points, as their presented radiance carries it: one cosine-distributed ray
+    per point within the game's AO radius, 0 or 1. Its mean over the many directions that reach a point's
+    neighbourhood is the AO itself, so the bounce stays unbiased (with a little more noise)."""
+    r = scene.get("game_ao_radius")
+    if r is None:
+        return None
+    t1, t2 = strata.tangent_frame(normals)
+    u1, u2 = rng.random(len(points)), rng.random(len(points))
+    s, phi = np.sqrt(u1), 2 * np.pi * u2
+    w = (s * np.cos(phi))[:, None] * t1 + (s * np.sin(phi))[:, None] * t2 + np.sqrt(1 - u1)[:, None] * normals
+    return tr.visible(points + normals * 1e-4, w, np.full(len(points), r)).astype(float)
+
+
 def _hemisphere(scene: dict, tr: _Tracer, Ps: np.ndarray, Ns: np.ndarray, dirs: strata.CosineStrata,
-                lights: _Lights, progress):
+                lights: _Lights, progress, rng=None):
     """The hemisphere estimates at the shading points Ps (normals Ns) over the directions `dirs`: AO within the
     scene's AO radius and one bounce of presented radiance (strata.StratifiedMean each), and the sums over the
-    directions of sky visibility and of the bounce from surfaces within the radius."""
+    directions of sky visibility, of the bounce from surfaces within the radius and of the visibility within
+    the game's own AO radius (where the scene has one)."""
     spp, R = dirs.spp, scene["ao_radius"]
+    R_game = scene.get("game_ao_radius")
     ao, gi = strata.StratifiedMean(dirs), strata.StratifiedMean(dirs)
     sky_sum = np.zeros(len(Ps))
+    game_sum = np.zeros(len(Ps))
     near_sum = np.zeros((len(Ps), 3))
     started = time.monotonic()
     for k in range(spp):
@@ -287,7 +304,7 @@ def _hemisphere(scene: dict, tr: _Tracer, Ps: np.ndarray, Ns: np.ndarray, dirs: 
             if lights:  # the cosine ray's share of a sampled emitter's light (balance heuristic)
                 p_cos = np.einsum("ij,ij->i", Ns[hitm], w[hitm]) / np.pi
                 e_hit = e_hit * (p_cos / (p_cos + lights.pdf(hitm, q)))[:, None]
-            rad[hitm] = presented(scene, tr.visible, q, nq, ah[hitm], e_hit)
+            rad[hitm] = presented(scene, tr.visible, q, nq, ah[hitm], e_hit, _game_ao(scene, tr, q, nq, rng))
         rad_near = np.where((th < R)[:, None], rad, 0)
         if lights:
             # The light sample reuses this direction's stratum, with its own jitter.
@@ -295,13 +312,15 @@ def _hemisphere(scene: dict, tr: _Tracer, Ps: np.ndarray, Ns: np.ndarray, dirs: 
             rad += e_all
             rad_near += e_near
         ao.add(k, (th >= R).astype(float))
+        if R_game is not None:
+            game_sum += th >= R_game
         gi.add(k, rad)
         near_sum += rad_near
         if progress and (k + 1) % max(1, spp // 8) == 0:
             el = time.monotonic() - started
             progress(f"capture render {scene['name']}: {k + 1}/{spp} directions, {el:.0f} s, "
                      f"about {el * (spp - k - 1) / (k + 1):.0f} s left")
-    return ao, gi, sky_sum, near_sum
+    return ao, gi, sky_sum, near_sum, (game_sum / spp if R_game is not None else None)
 
 
 def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out: str | Path | None = None,
@@ -326,10 +345,6 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     n = np.where((np.einsum("ij,ij->i", n, dn) > 0)[:, None], -n, n)  # facing the camera
     z = np.where(surf, P[:, 2], np.inf)
 
-    direct = np.zeros((len(P), 3))
-    direct[surf] = presented(scene, tr.visible, P[surf], n[surf], alb[surf], 0) - alb[surf] * A
-    colour_lin = np.where(surf[:, None], direct + alb * A + emi, A)  # the sky shows the ambient radiance
-
     # Hemisphere estimates at every surface pixel: AO within the radius, sky visibility, one bounce, from
     # stratified cosine-weighted directions with collapsed-strata standard errors (strata.py).
     S = np.flatnonzero(surf)
@@ -337,7 +352,16 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     R = scene["ao_radius"]
     dirs = strata.CosineStrata(Ns, spp, rng)
     lights = _Lights(objects if light_sampling else [], Ps)
-    ao, gi, sky_sum, near_sum = _hemisphere(scene, tr, Ps, Ns, dirs, lights, progress)
+    ao, gi, sky_sum, near_sum, game_ao = _hemisphere(scene, tr, Ps, Ns, dirs, lights, progress, rng)
+
+    # What the game presents: direct light, the ambient term (darkened by the game's own AO where the scene
+    # has one) and emission; the background shows the sky.
+    direct = np.zeros((len(P), 3))
+    direct[surf] = presented(scene, tr.visible, P[surf], n[surf], alb[surf], 0) - alb[surf] * A
+    ambient_presented = alb * A
+    if game_ao is not None:
+        ambient_presented[S] *= game_ao[:, None]
+    colour_lin = np.where(surf[:, None], direct + ambient_presented + emi, np.asarray(scene["sky"]))
 
     def per_pixel(vals, channels):
         img = np.full((width * height, channels), -1.0, np.float32)
@@ -367,6 +391,7 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         "indirect_near": (q8(per_pixel(near_sum / spp, 3)), {"rays": spp, "radius": R,
                                                               "quantity": "indirect from surfaces within radius", **V}),
         "ambient": (q8(per_pixel(ambient_occ, 3)), {"rays": spp, **V}),
+        "presented_ambient": (q8(per_pixel(ambient_presented[S], 3)), {"rays": spp, **V}),
         "final": (q8(final.reshape(height, width, 3)), {"rays": spp, "encoding": "linear", **V}),
         "normals": (per_pixel(n[S], 3), {}),
         "albedo": (per_pixel(alb[S], 3), {}),

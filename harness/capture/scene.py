@@ -1,5 +1,5 @@
-"""Scene descriptions: planes, boxes and spheres with albedo and emission, a sun, an ambient term, a camera
-and a depth convention. They live in captures/scenes/*.json (untrusted data, checked field by field); the
+"""Scene descriptions: planes, boxes and spheres with albedo and emission, a sun, point lights, an ambient term
+(optionally darkened by the game's own AO), a sky, a camera and a depth convention. They live in captures/scenes/*.json (untrusted data, checked field by field); the
 analytic ray caster (synth.py) and the Mitsuba renderer (render.py) both read them."""
 from __future__ import annotations
 
@@ -89,9 +89,14 @@ def load_scene(path: str | Path) -> dict:
         "sun_direction": unit(_vec(sun.get("direction", [-0.4, 0.8, -0.45]), 3, f"{path}: sun.direction")),
         "sun_irradiance": _vec(sun.get("irradiance", [3.0, 2.85, 2.55]), 3, f"{path}: sun.irradiance", 0, 1e6),
         "ambient": _vec(s.get("ambient", [0.18, 0.2, 0.24]), 3, f"{path}: ambient", 0, 1e6),
+        "lights": _lights(s.get("lights", []), path),
+        "game_ao_radius": _game_ao(s.get("game_ao"), path),
         "ao_radius": _num(s.get("ao_radius", 1.5), f"{path}: ao_radius", 1e-4, 1e6),
         "objects": [],
     }
+    # What the background shows: the ambient radiance unless the scene says otherwise (a game's sky box need
+    # not be the light its ambient term stands for).
+    scene["sky"] = _vec(s.get("sky", list(scene["ambient"])), 3, f"{path}: sky", 0, 1e6)
     for i, o in enumerate(objs):
         where = f"{path}: objects[{i}]"
         if not isinstance(o, dict):
@@ -114,6 +119,34 @@ def load_scene(path: str | Path) -> dict:
             raise CaptureError(f"{where}: type must be plane, box or sphere")
         scene["objects"].append(obj)
     return scene
+
+
+MAX_LIGHTS = 16
+
+
+def _lights(v, path) -> list[dict]:
+    """Point lights (a game's lamps): {"position": [x, y, z], "intensity": [r, g, b]} in W/sr-like units, so
+    that a surface at distance r facing the light receives irradiance intensity / r^2."""
+    if not isinstance(v, list) or len(v) > MAX_LIGHTS:
+        raise CaptureError(f"{path}: lights must be a list of at most {MAX_LIGHTS} point lights")
+    out = []
+    for i, lt in enumerate(v):
+        where = f"{path}: lights[{i}]"
+        if not isinstance(lt, dict) or set(lt) - {"position", "intensity"}:
+            raise CaptureError(f"{where}: must be an object with position and intensity")
+        out.append({"position": _vec(lt.get("position"), 3, f"{where}.position"),
+                    "intensity": _vec(lt.get("intensity"), 3, f"{where}.intensity", 0, 1e6)})
+    return out
+
+
+def _game_ao(v, path) -> float | None:
+    """The game's own ambient occlusion, applied to the ambient term of the presented colour: {"radius": r}
+    (cosine-weighted visibility within r, as a game's SSAO or baked AO would darken its ambient light)."""
+    if v is None:
+        return None
+    if not isinstance(v, dict) or set(v) != {"radius"}:
+        raise CaptureError(f"{path}: game_ao must be an object with a radius")
+    return _num(v["radius"], f"{path}: game_ao.radius", 1e-4, 1e6)
 
 
 class _Scenes(dict):

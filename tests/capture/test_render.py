@@ -13,6 +13,8 @@ from harness.capture import load_capture, synth
 from harness.capture.render import render
 from harness.capture.scene import SCENE_DIR, load_scene
 from harness.errors import CaptureError
+from harness.io import to_linear
+from harness.run import REPO
 
 W, H = 40, 24
 
@@ -70,6 +72,11 @@ def test_references_are_consistent(rendered):
      "centre: expected 3 numbers"),
     (lambda s: s.update(depth="sideways"), "depth must be one of"),
     (lambda s: s["camera"].update(fov_y_degrees=0), "camera.fov_y_degrees: expected a number in"),
+    (lambda s: s.update(lights=[{"position": [0, 1, 2]}]), "lights[0].intensity: expected 3 numbers"),
+    (lambda s: s.update(lights=[{"position": [0, 1, 2], "intensity": [1, 1, 1], "range": 3}]),
+     "must be an object with position and intensity"),
+    (lambda s: s.update(game_ao={"radius": 0}), "game_ao.radius: expected a number in"),
+    (lambda s: s.update(sky=[1, 1]), "sky: expected 3 numbers"),
 ])
 def test_bad_scene_descriptions(tmp_path, change, message):
     s = json.loads((SCENE_DIR / "demo-room.json").read_text())
@@ -131,3 +138,55 @@ def test_standard_errors_are_honest(tmp_path):
 def test_spp_must_pair_strata(tmp_path):
     with pytest.raises(CaptureError, match="square of an even number"):
         render(SCENE_DIR / "demo-room.json", 8, 8, spp=25, out=tmp_path / "x", progress=None)
+
+
+LAMP = {
+    "description": "a floor and a wall lit by one lamp, with a sky box that lights nothing",
+    "camera": {"fov_y_degrees": 60.0, "near": 0.1, "far": 100.0}, "depth": "reversed", "colour_encoding": "linear",
+    "sun": {"irradiance": [0.0, 0.0, 0.0]}, "ambient": [0.0, 0.0, 0.0], "sky": [0.3, 0.4, 0.6],
+    "lights": [{"position": [0.5, 0.5, 3.0], "intensity": [2.0, 1.5, 1.0]}], "ao_radius": 1.0,
+    "objects": [
+        {"type": "plane", "normal": [0, 1, 0], "offset": -1.0, "albedo": [0.5, 0.5, 0.5]},
+        {"type": "plane", "normal": [0, 0, -1], "offset": -5.0, "albedo": [0.6, 0.6, 0.6]},
+    ],
+}
+
+
+def test_a_lamp_lights_as_its_inverse_square_and_the_sky_box_lights_nothing(tmp_path):
+    """A point light of intensity I presents albedo I cos / (pi r^2) on every surface it sees; with no sun and
+    no ambient term that is the whole frame, the sky box shows its colour, and the ambient references are 0."""
+    (tmp_path / "lamp.json").write_text(json.dumps(LAMP))
+    cap = load_capture(render(tmp_path / "lamp.json", W, H, spp=16, out=tmp_path / "lamp", progress=None))
+    r = cap.references
+    s = r["albedo"][..., 0] >= 0
+    scene = load_scene(tmp_path / "lamp.json")
+    hit = synth.raycast(scene["objects"], W, H, scene["camera"]["fov_y_degrees"])
+    v = np.asarray(LAMP["lights"][0]["position"]) - hit.position[s]
+    r2 = (v * v).sum(-1)
+    cos = np.clip((hit.normal[s] * v).sum(-1) / np.sqrt(r2), 0, None)
+    expected = hit.albedo[s] * np.asarray(LAMP["lights"][0]["intensity"]) * (cos / (np.pi * r2))[:, None]
+    assert np.allclose(cap.colour[s], expected, rtol=2e-3, atol=1e-4)
+    assert np.allclose(cap.colour[~s], LAMP["sky"], atol=1e-3)
+    assert np.abs(r["presented_ambient"][s]).max() == 0 and np.abs(r["ambient"][s]).max() == 0
+    assert r["indirect"][s].mean() > 0.005  # the lit floor and wall light each other
+
+
+def test_the_games_own_ao_darkens_the_presented_ambient_term(tmp_path):
+    """With game_ao, the presented ambient share is albedo x ambient x the game's AO (0 to 1, darker in the
+    groove's crease), the ground truth keeps the true sky visibility, and presented_ambient is the colour's
+    ambient part; without it, presented_ambient is albedo x ambient."""
+    s = json.loads((SCENE_DIR / "groove.json").read_text())
+    s.update(game_ao={"radius": 0.8}, sun={"irradiance": [0.0, 0.0, 0.0]})
+    (tmp_path / "g.json").write_text(json.dumps(s))
+    cap = load_capture(render(tmp_path / "g.json", W, H, spp=64, out=tmp_path / "g", progress=None))
+    r = cap.references
+    m = r["albedo"][..., 0] >= 0
+    A = np.asarray(s["ambient"])
+    game_ao = r["presented_ambient"][m][:, 1] / (r["albedo"][m][:, 1] * A[1])
+    assert game_ao.min() >= 0 and game_ao.max() <= 1.01 and game_ao.min() < 0.8 and game_ao.max() > 0.95
+    assert np.allclose(to_linear(cap.colour)[m], r["presented_ambient"][m], rtol=0.01, atol=2e-3)  # no sun
+    # Game AO within 0.8 against AO within the reference radius (1.5): both darken the crease.
+    assert np.corrcoef(game_ao, r["ao"][m])[0, 1] > 0.8
+    plain = load_capture(REPO / "captures" / "groove")
+    pm = plain.references["albedo"][..., 0] >= 0
+    assert np.allclose(plain.references["presented_ambient"][pm], plain.references["albedo"][pm] * A, rtol=5e-3)
