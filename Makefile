@@ -34,14 +34,14 @@ $(STAMP): pyproject.toml
 
 demo: deps
 	$(VENV)/bin/ssilvb run --out out/demo
-	@for v in 2:normals 3:ao 4:ambient 5:indirect; do \
+	@for v in 3:ao 5:indirect 9:share 10:albedo; do \
 	  $(VENV)/bin/ssilvb run --out out/demo-$${v#*:} --set SSILVB_DebugView=$${v%%:*} --repeat 1 >/dev/null || exit 1; \
 	done
 	@for d in out/demo/*/; do n=$$(basename $$d); \
 	  $(PY) -m harness.preview out/demo/$$n-sheet.png out/demo/$$n/input.png out/demo/$$n/final.png \
-	    out/demo-ao/$$n/final.png out/demo-indirect/$$n/final.png out/demo-ambient/$$n/final.png \
-	    out/demo-normals/$$n/final.png && \
-	  echo "demo: out/demo/$$n-sheet.png (input | SSILVB | AO | indirect light | directional ambient | normals)"; \
+	    out/demo-ao/$$n/final.png out/demo-indirect/$$n/final.png out/demo-share/$$n/final.png \
+	    out/demo-albedo/$$n/final.png && \
+	  echo "demo: out/demo/$$n-sheet.png (input | SSILVB | AO | indirect light | ambient share | albedo estimate)"; \
 	done
 
 test: deps

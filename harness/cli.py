@@ -75,6 +75,9 @@ def cmd_bench(a) -> int:
     from .capture import find_captures, load_capture
     from .io import atomic_write, write_text
     from .run import REPO
+    if a.list:
+        print(bench.configs.listing())
+        return 0
     folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
     caps = [load_capture(f) for f in folders]
     caps = [c for c in caps if c.references]
@@ -135,7 +138,8 @@ def cmd_tune(a) -> int:
     from .bench.tune import tune
     from .capture import load_capture
     caps = [load_capture(Path(c)) for c in a.captures]
-    tune(caps, a.budget_ms, Path(a.out), a.configs, a.repeat, a.device, settings_only=a.settings_only)
+    tune(caps, a.budget_ms, Path(a.out), a.configs, a.repeat, a.device, settings_only=a.settings_only,
+         objective=a.objective)
     print(f"tune: wrote {a.out}")
     return 0
 
@@ -265,6 +269,7 @@ def _add_bench(sub) -> None:
     b.add_argument("--plot", help="write the Pareto plot (PNG)")
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    b.add_argument("--list", action="store_true", help="list the configurations and what each measures, and exit")
     b.set_defaults(func=cmd_bench)
 
 
@@ -276,6 +281,9 @@ def _add_tune(sub) -> None:
     t.add_argument("--configs", nargs="+", metavar="NAME", help="candidates (default: the quality presets, "
                    "full and half resolution)")
     t.add_argument("--repeat", type=int, default=3)
+    t.add_argument("--objective", choices=["final", "ao"], default="final",
+                   help="what to minimise: the final frame's HDR-FLIP against the reference frame (default), or "
+                        "the AO buffer's error")
     t.add_argument("--settings-only", action="store_true",
                    help="write only the chosen settings (a quality preset), not the captures' depth and camera")
     t.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])

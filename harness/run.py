@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import statistics
+import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -57,6 +58,17 @@ class RunResult:
     harness_ms: dict = field(default_factory=dict)  # compile, setup, upload, readback (wall clock)
     validation: list = field(default_factory=list)
     input: np.ndarray | None = field(default=None, repr=False)  # the capture's colour, as presented
+    declared: dict = field(default_factory=dict)  # the effect's results: name -> (texture, channels)
+    views: dict = field(default_factory=dict)     # the effect's debug views: name -> (uniform, value)
+
+    def result(self, name: str) -> np.ndarray | None:
+        """A result the effect declares (`output = "name:channels"` on a texture), e.g. "ao" or "indirect":
+        (H, W) for one channel, (H, W, C) for several; None where the effect declares none."""
+        if name not in self.declared or self.declared[name][0] not in self.outputs:
+            return None
+        tex, channels = self.declared[name]
+        data = self.outputs[tex][..., channels]
+        return data[..., 0] if len(channels) == 1 else data
 
     @property
     def pass_ms(self) -> dict[str, float]:
@@ -212,11 +224,24 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
                 outputs["final"] = outputs.pop("<final>")
             harness_ms["readback"] = (time.perf_counter() - t0) * 1e3
         result = RunResult(capture.name, dev.describe(), defs, values, timings, outputs, harness_ms,
-                           list(dev.messages[n_messages:]), capture.colour)
+                           list(dev.messages[n_messages:]), capture.colour, compiled.effect.outputs(),
+                           compiled.effect.views())
     finally:
         if own:
             dev.close()
     return result
+
+
+def commit() -> str:
+    """This checkout's commit (`git rev-parse --short HEAD`), with `-dirty` when tracked files have changes."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
+                             text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO,
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+        return (rev + ("-dirty" if dirty else "")) or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
 
 
 # -------------------------------------------------------------------------------------------------------------

@@ -30,6 +30,7 @@
 #include "SSILVB/Normals.fxh"
 #include "SSILVB/Sampling.fxh"
 #include "SSILVB/Denoise.fxh"
+#include "SSILVB/Composite.fxh"
 
 #if SSILVB_HALF_RES
   #define _SSILVB_SLICE_SCALE 2
@@ -84,9 +85,26 @@ uniform int SSILVB_CustomSteps <
     ui_category = "Quality";
 > = 6;
 
+uniform int SSILVB_CustomFarSteps <
+    ui_type = "slider"; ui_min = 0; ui_max = 32;
+    ui_label = "Custom far steps";
+    ui_tooltip = "Samples on each side of a slice between the occlusion radius and the indirect light radius,\n"
+                 "when Quality is Custom (indirect light only). Cost grows linearly.";
+    ui_category = "Quality";
+> = 3;
+
+uniform float SSILVB_IndirectRadius <
+    ui_type = "drag"; ui_min = 0.05; ui_max = 50.0; ui_step = 0.01; ui_units = " m";
+    ui_label = "Indirect light radius";
+    ui_tooltip = "How far from a pixel indirect light is gathered (the far steps of each quality level go out\n"
+                 "to it), in metres when the camera settings are right. Below the occlusion radius it is the\n"
+                 "occlusion radius. Light from surfaces beyond it stays the game's own ambient light.";
+    ui_category = "Sampling";
+> = 8.0;
+
 uniform float SSILVB_Radius <
     ui_type = "drag"; ui_min = 0.05; ui_max = 50.0; ui_step = 0.01; ui_units = " m";
-    ui_label = "Radius";
+    ui_label = "Occlusion radius";
     ui_tooltip = "How far from a pixel occluders and light sources are searched, in view-space units\n"
                  "(metres when the camera settings are right). Larger radii cost more bandwidth.";
     ui_category = "Sampling";
@@ -118,6 +136,52 @@ uniform float SSILVB_StepPower <
     ui_category = "Sampling";
 > = 2.0;
 
+uniform int SSILVB_Composite <
+    ui_type = "combo"; ui_items = "Accurate\0Classic\0";
+    ui_label = "Composite";
+    ui_tooltip = "Accurate (default): occlusion removes only the ambient share of the frame, and the indirect\n"
+                 "light brought back in those directions is lit with an albedo estimate.\n"
+                 "Classic: the look of popular AO effects: the whole frame, direct light included, is\n"
+                 "multiplied by the occlusion, and the bounce is tinted by the frame's own colour.";
+    ui_category = "Lighting";
+> = 0;
+
+uniform float SSILVB_Albedo <
+    ui_type = "slider"; ui_min = 0.05; ui_max = 0.95; ui_step = 0.01;
+    ui_label = "Typical albedo";
+    ui_tooltip = "The albedo assumed for surfaces whose albedo the frame cannot tell: sunlit surfaces, and\n"
+                 "surfaces in black shadow. Higher values give more indirect light. (Accurate composite.)";
+    ui_category = "Lighting";
+> = 0.5;
+
+uniform int SSILVB_AmbientLevelSource <
+    ui_type = "combo";
+    ui_items = "From the frame (sky and darkest surfaces)\0From the sky\0From the darkest surfaces\0Set below\0";
+    ui_label = "Ambient level";
+    ui_tooltip = "How bright the game's ambient light is. From the frame (the default): the lower of what the\n"
+                 "sky and the darkest surfaces say, read anew each frame. From the sky: for games whose shadows\n"
+                 "are lit by more than ambient light. From the darkest surfaces: for games whose sky box is not\n"
+                 "their ambient light. Set below: a fixed level for a game whose lighting you know (no\n"
+                 "frame-to-frame change). Debug view 'Ambient share' shows the result. (Accurate composite.)";
+    ui_category = "Lighting";
+> = 0;
+
+uniform float SSILVB_AmbientLevel <
+    ui_type = "drag"; ui_min = 0.0; ui_max = 10.0; ui_step = 0.001;
+    ui_label = "Ambient level (fixed)";
+    ui_tooltip = "The luminance (linear) of a surface of typical albedo lit by ambient light alone, when the\n"
+                 "ambient level is set here. 0: the game has no ambient light (black shadows).";
+    ui_category = "Lighting";
+> = 0.1;
+
+uniform float SSILVB_GameAO <
+    ui_type = "slider"; ui_min = 0.0; ui_max = 1.0; ui_step = 0.01;
+    ui_label = "Game's own ambient occlusion";
+    ui_tooltip = "How much of the occlusion the game already applies to its ambient light (its own SSAO or\n"
+                 "baked AO): that part is not applied twice. (Accurate composite.)";
+    ui_category = "Lighting";
+> = 0.0;
+
 uniform float SSILVB_AOStrength <
     ui_type = "slider"; ui_min = 0.0; ui_max = 1.0; ui_step = 0.01;
     ui_label = "Occlusion strength";
@@ -136,11 +200,12 @@ uniform float SSILVB_IndirectStrength <
 uniform int SSILVB_AmbientSource <
     ui_type = "combo"; ui_items = "Constant colour\0Sky / ground gradient\0Frame colour (adaptive)\0";
     ui_label = "Ambient source";
-    ui_tooltip = "Where directional ambient reads the ambient light of each direction. Frame colour (the\n"
-                 "default) needs no tuning: it reads the blurred frame in that direction. The constant\n"
-                 "and gradient sources suit games whose ambient light is known.";
+    ui_tooltip = "How the game's ambient light varies with direction, which weights the occlusion of each\n"
+                 "direction. Constant (the default): the same from everywhere, as most games' ambient term.\n"
+                 "Sky / ground gradient: the two colours below. Frame colour: the blurred frame in that\n"
+                 "direction.";
     ui_category = "Lighting";
-> = 2;
+> = 0;
 
 uniform float3 SSILVB_SkyColor <
     ui_type = "color"; ui_label = "Sky / constant ambient colour";
@@ -170,20 +235,37 @@ uniform float SSILVB_Roughness <
 
 uniform int SSILVB_DebugView <
     ui_type = "combo";
-    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0";
+    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0Ambient share\0Albedo estimate\0";
     ui_label = "Debug view";
     ui_tooltip = "View depth: grey, logarithmic from the near plane to the far plane.\n"
                  "Normals: view space, x right = red, y up = green, towards the camera = blue.\n"
-                 "Sample classes (SSILVB_DEBUG 1): cyan rejected, red occlusion only, dark contributing.";
+                 "Sample classes (SSILVB_DEBUG 1): cyan rejected, red occlusion only, dark contributing.\n"
+                 "Ambient share: the part of the frame the accurate composite takes for ambient light.\n"
+                 "Albedo estimate: the albedo the accurate composite lights the indirect light with.";
     ui_category = "Debug";
+    output = "ambient_share:9 albedo:10"; // the debug views that show an estimate of the accurate composite
 > = 0;
 
-// (slices, steps per side) of the quality presets: the one table the UI, presets/ and the bench share.
-static const int2 SSILVB_QUALITY[4] = { int2(1, 4), int2(2, 6), int2(3, 8), int2(4, 12) };
+// The quality presets: the one table the UI, presets/ and the bench share.
+// (slices, steps per side within the AO radius, far steps per side out to the indirect radius).
+static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8, 4), int3(4, 12, 6) };
 
 // =============================================================================================================
 // 3. Textures and samplers
 // =============================================================================================================
+// `output = "name:channels ..."` is not a ReShade annotation either: it tells the harness which texture and
+// channels hold each result (AO, indirect light, the skip counters), so it needs no list of SSILVB's textures.
+// (The slice pass's own output, before the denoiser, as noisy_*.)
+#if SSILVB_FETCH_ONLY
+  #define _SSILVB_RESULTS "" // the fetch-only twin makes no image
+  #define _SSILVB_NOISY_RESULTS ""
+#elif SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY != 1
+  #define _SSILVB_RESULTS "indirect:rgb ao:a"
+  #define _SSILVB_NOISY_RESULTS "noisy_indirect:rgb noisy_ao:a"
+#else
+  #define _SSILVB_RESULTS "ao:a"
+  #define _SSILVB_NOISY_RESULTS "noisy_ao:a"
+#endif
 
 texture SSILVB_ColorTex : COLOR;
 texture SSILVB_DepthTex : DEPTH;
@@ -197,15 +279,22 @@ texture SSILVB_NormalsTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format
 texture SSILVB_RadianceTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; MipLevels = 7; };
 #endif
 // Slice pass: indirect light (rgb) and AO (a); directional ambient occlusion ratio; specular; debug.
-texture SSILVB_SlicesTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+texture SSILVB_SlicesTex < output = _SSILVB_NOISY_RESULTS; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
 texture SSILVB_SlicesAmbientTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
-texture SSILVB_DenoisedTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+texture SSILVB_DenoisedTex < output = _SSILVB_RESULTS; > { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 texture SSILVB_DenoisedAmbientTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+// Frame statistics for the accurate composite: over a 64 x 32 grid of 4 x 4 taps, the fractions of sky, of
+// surfaces and of surfaces below a ladder of luminance thresholds, and the sky's luminance; their top mip holds
+// the means over the frame (SSILVB/Composite.fxh).
+texture SSILVB_LevelsTex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture SSILVB_LevelsCdf0Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture SSILVB_LevelsCdf1Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture SSILVB_LevelsCdf2Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
 #if SSILVB_DEBUG
 // Sample classes (rejected, occlusion only, contributing, mask occupancy) and what each skip skipped (sky
 // pixel, tiny-radius pixel, samples after a full mask, samples off screen), for the debug views and the bench.
-texture SSILVB_SlicesDebugTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
-texture SSILVB_SlicesSkipsTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+texture SSILVB_SlicesDebugTex < output = "nonew_samples:r"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+texture SSILVB_SlicesSkipsTex < output = "sky_pixels:r tiny_radius_pixels:g fullmask_samples:b offscreen_samples:a"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
 #endif
 
 sampler sSSILVB_ColorTex { Texture = SSILVB_ColorTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
@@ -219,6 +308,10 @@ sampler sSSILVB_SlicesTex { Texture = SSILVB_SlicesTex; MagFilter = POINT; MinFi
 sampler sSSILVB_SlicesAmbientTex { Texture = SSILVB_SlicesAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DenoisedTex { Texture = SSILVB_DenoisedTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DenoisedAmbientTex { Texture = SSILVB_DenoisedAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsTex { Texture = SSILVB_LevelsTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf0Tex { Texture = SSILVB_LevelsCdf0Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf1Tex { Texture = SSILVB_LevelsCdf1Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf2Tex { Texture = SSILVB_LevelsCdf2Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_DEBUG
 sampler sSSILVB_SlicesDebugTex { Texture = SSILVB_SlicesDebugTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #endif
@@ -274,9 +367,10 @@ float3 SSILVB_PositionAt(int2 p, float2 tanHalfFov)
     return SSILVB_ViewPosition(uv, SSILVB_FetchViewZ(uv, 0.0), tanHalfFov);
 }
 
-int2 SSILVB_QualitySetting()
+int3 SSILVB_QualitySetting()
 {
-    return SSILVB_Quality >= 4 ? int2(SSILVB_CustomSlices, SSILVB_CustomSteps) : SSILVB_QUALITY[clamp(SSILVB_Quality, 0, 3)];
+    return SSILVB_Quality >= 4 ? int3(SSILVB_CustomSlices, SSILVB_CustomSteps, SSILVB_CustomFarSteps)
+                               : SSILVB_QUALITY[clamp(SSILVB_Quality, 0, 3)];
 }
 
 // =============================================================================================================
@@ -312,6 +406,21 @@ float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 }
 #endif
 
+// Levels: statistics of the frame for the accurate composite (SSILVB/Composite.fxh), 4 x 4 taps per texel.
+void PS_Levels(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 levels : SV_Target0,
+               out float4 cdf0 : SV_Target1, out float4 cdf1 : SV_Target2, out float4 cdf2 : SV_Target3)
+{
+    levels = 0.0; cdf0 = 0.0; cdf1 = 0.0; cdf2 = 0.0;
+    [unroll] for (int y = 0; y < 4; y++)
+    [unroll] for (int x = 0; x < 4; x++)
+    {
+        float2 tuv = (floor(vpos.xy) + (float2(x, y) + 0.5) * 0.25) / float2(64.0, 32.0);
+        float3 c = SSILVB_ToLinear(SSILVB_Sanitize(tex2Dlod(sSSILVB_ColorTex, float4(tuv, 0.0, 0.0)).rgb));
+        SSILVB_LevelsTap(c, SSILVB_IsSky(SSILVB_FetchViewZ(tuv, 0.0), SSILVB_NearPlane), levels, cdf0, cdf1, cdf2);
+    }
+    levels /= 16.0; cdf0 /= 16.0; cdf1 /= 16.0; cdf2 /= 16.0;
+}
+
 // Slices: noisy AO, directional ambient, indirect light (and specular) at slice resolution.
 void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float4 slices : SV_Target0,
                out float4 ambient : SV_Target1
@@ -330,10 +439,12 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
 #endif
     {
         SSILVB_Params prm;
-        int2 q = SSILVB_QualitySetting();
+        int3 q = SSILVB_QualitySetting();
         prm.slices = q.x;
         prm.steps = q.y;
+        prm.farSteps = q.z;
         prm.radius = SSILVB_Radius;
+        prm.giRadius = SSILVB_IndirectRadius;
         prm.thickness = SSILVB_Thickness;
         prm.continuity = SSILVB_Continuity;
         prm.power = SSILVB_StepPower;
@@ -438,14 +549,33 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
         return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with SSILVB_DEBUG 1
 #endif
     }
+    float3 lin = SSILVB_ToLinear(color.rgb);
+    // The ambient levels of this frame (the same for every pixel: the Levels pass's top mip).
+    float2 level = SSILVB_AmbientLevels(tex2Dlod(sSSILVB_LevelsTex, float4(0.5, 0.5, 0.0, 6.0)),
+        tex2Dlod(sSSILVB_LevelsCdf0Tex, float4(0.5, 0.5, 0.0, 6.0)), tex2Dlod(sSSILVB_LevelsCdf1Tex, float4(0.5, 0.5, 0.0, 6.0)),
+        tex2Dlod(sSSILVB_LevelsCdf2Tex, float4(0.5, 0.5, 0.0, 6.0)), SSILVB_Albedo, SSILVB_AmbientLevelSource);
+    if (SSILVB_AmbientLevelSource == 3)
+        level = SSILVB_AmbientLevel;
+    float3 share = SSILVB_AmbientShare(lin, level.x);
+    float3 albedo = SSILVB_AlbedoEstimate(lin, level.y, SSILVB_Albedo);
+    if (SSILVB_DebugView == 9)
+        return float4(SSILVB_FromLinear(SSILVB_IsSky(z, SSILVB_NearPlane) ? 0.0 : share), 1.0);
+    if (SSILVB_DebugView == 10)
+        return float4(SSILVB_FromLinear(SSILVB_IsSky(z, SSILVB_NearPlane) ? 0.0 : albedo), 1.0);
     if (SSILVB_IsSky(z, SSILVB_NearPlane))
         return color;
-    float3 lin = SSILVB_ToLinear(color.rgb);
-    float3 occlusion = lerp(1.0, amb.rgb, SSILVB_AOStrength);
-    float3 outLin = lin * occlusion;
 #if SSILVB_FEATURES >= 2
-    outLin += SSILVB_IndirectStrength * lin * lit.rgb; // the frame's colour stands for albedo
+    float3 indirect = lit.rgb;
+#else
+    float3 indirect = 0.0;
 #endif
+    // Accurate: the occluded directions trade the ambient share for the light found there (less what the
+    // game's own AO already took). Classic: the frame times the AO (within the occlusion radius, the darkening
+    // users tune), plus a bounce in the frame's own colour.
+    float3 outLin = SSILVB_Composite == 1
+        ? SSILVB_CompositeClassic(lin, lit.aaa, indirect, SSILVB_AOStrength, SSILVB_IndirectStrength)
+        : SSILVB_CompositeAccurate(lin, amb.rgb, share, albedo, indirect, SSILVB_AOStrength * (1.0 - SSILVB_GameAO),
+                                   SSILVB_IndirectStrength);
 #if SSILVB_FEATURES >= 3
     outLin += SSILVB_SpecularStrength * amb.a;
 #endif
@@ -466,6 +596,9 @@ technique SSILVB_TECHNIQUE <
 #if SSILVB_FEATURES >= 1
     pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = SSILVB_RadianceTex; }
 #endif
+    pass Levels    { VertexShader = SSILVB_VS; PixelShader = PS_Levels;
+                     RenderTarget0 = SSILVB_LevelsTex; RenderTarget1 = SSILVB_LevelsCdf0Tex;
+                     RenderTarget2 = SSILVB_LevelsCdf1Tex; RenderTarget3 = SSILVB_LevelsCdf2Tex; }
     pass Slices
     {
         VertexShader = SSILVB_VS; PixelShader = PS_Slices;

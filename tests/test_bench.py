@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from harness import bench
-from harness.capture import synth
+from harness.capture import load_capture, synth
 from harness.cli import main
 from harness.errors import HarnessError
 from harness.run import REPO
@@ -16,7 +16,7 @@ from harness.run import REPO
 
 def test_records_tables_and_plots(tmp_path):
     caps = [synth.capture("pole", 64, 36, strata=4), synth.capture("demo-room", 64, 36, strata=4)]
-    configs = bench.resolve(["low", "gtao-low", "ao-low", "ao-low-fetchonly", "low-noskip-sky"])
+    configs = bench.resolve(["medium", "gtao-medium", "ao-medium", "ao-medium-fetchonly", "medium-noskip-sky"])
     lines = []
     records = bench.run_bench(caps, configs, repeat=2, device="auto", progress=lines.append)
     assert len(records) == 10 and len(lines) == 10
@@ -27,19 +27,19 @@ def test_records_tables_and_plots(tmp_path):
         assert "Slices" in r["passes"]
     by = {(r["capture"], r["config"]): r for r in records}
     # AO error against the ray-cast reference: real numbers for images, none for the fetch-only twin.
-    assert 0 < by[("pole", "low")]["error"]["ao_mae"] < 0.1
-    assert by[("pole", "ao-low-fetchonly")]["error"]["ao_mae"] is None
-    assert by[("pole", "low")]["error"]["gi_rel_rmse"] is None  # no indirect reference in these captures
+    assert 0 < by[("pole", "medium")]["error"]["ao_mae"] < 0.1
+    assert by[("pole", "ao-medium-fetchonly")]["error"]["ao_mae"] is None
+    assert by[("pole", "medium")]["error"]["gi_rel_rmse"] is None  # no indirect reference in these captures
     # The demo room has sky: the sky skip skips its share of pixels, and is off when disabled.
-    sky = by[("demo-room", "low")]["skipped"]["sky_pixels"]
+    sky = by[("demo-room", "medium")]["skipped"]["sky_pixels"]
     assert sky > 0.05
-    assert by[("demo-room", "low-noskip-sky")]["skipped"]["sky_pixels"] == 0.0
+    assert by[("demo-room", "medium-noskip-sky")]["skipped"]["sky_pixels"] == 0.0
     md = bench.markdown(records)
-    assert "| gtao-low |" in md and "### demo-room" in md
+    assert "| gtao-medium |" in md and "### demo-room" in md
     # The summary leads: means over the captures, as the README quotes them.
     assert md.startswith("### Means over 2 captures")
-    mean_low = (by[("pole", "low")]["error"]["ao_mae"] + by[("demo-room", "low")]["error"]["ao_mae"]) / 2
-    assert f"| low | {mean_low:.4f} |" in md.split("### pole")[0]
+    mean_low = (by[("pole", "medium")]["error"]["ao_mae"] + by[("demo-room", "medium")]["error"]["ao_mae"]) / 2
+    assert f"| medium | {mean_low:.4f} |" in md.split("### pole")[0]
     bench.pareto_plot(records, tmp_path / "p.png")
     bench.roofline_plot(records, tmp_path / "r.png")
     for f in ("p.png", "r.png"):
@@ -62,9 +62,20 @@ def test_cli_writes_json(tmp_path, capsys):
     recs = json.loads(out.read_text())
     assert recs[0]["config"] == "low" and np.isfinite(recs[0]["total_ms"])
     assert recs[0]["error"]["gi_rel_rmse"] is not None  # the capture carries Mitsuba references
+    # The accurate composite's estimates against the references (the effect's declared debug views).
+    assert 0 <= recs[0]["error"]["ambient_share_mae"] < 1 and 0 < recs[0]["error"]["albedo_mae"] < 1
     out = capsys.readouterr().out
-    row = next(line for line in out.splitlines() if line.startswith("| low |"))
-    assert row.split("|")[8].strip() != "-"  # the within-radius indirect error
+    row = [c.strip() for c in next(line for line in out.splitlines() if line.startswith("| low |")).split("|")]
+    assert row[5] != "-" and row[9] != "-" and row[10] != "-"  # within-radius indirect bias, the estimates
+
+
+def test_the_configuration_list_is_documented():
+    """Every configuration says what it measures, `bench --list` prints them, and README.md's list is the one
+    `python -m harness.bench.configs` generates."""
+    from harness.bench import configs
+    assert all(c.doc for c in configs.builtin().values())
+    assert configs.listing(markdown=True) in (REPO / "README.md").read_text()
+    assert main(["bench", "--list"]) == 0
 
 
 def test_tune_writes_a_preset_that_loads(tmp_path):
@@ -73,8 +84,8 @@ def test_tune_writes_a_preset_that_loads(tmp_path):
     caps = [synth.capture("pole", 48, 27, strata=4)]
     out = tmp_path / "Game.ini"
     lines = []
-    chosen, summary = tune(caps, 1e6, out, ["low", "high-half"], repeat=1, progress=lines.append)
-    best = min(summary, key=lambda s: s["ao_mae"])
+    chosen, summary = tune(caps, 1e6, out, ["low", "high-half"], repeat=1, progress=lines.append, objective="ao")
+    best = min(summary, key=lambda s: s["error"])
     assert chosen.name == best["config"].name and any("chose" in line for line in lines)
     pr = read_preset(out)
     assert pr.root["Techniques"][0] == "SSILVB@SSILVB.fx"
@@ -84,3 +95,11 @@ def test_tune_writes_a_preset_that_loads(tmp_path):
     with pytest.raises(HarnessError, match="no configuration fits 0.001 ms"):
         tune(caps, 0.001, tmp_path / "x.ini", ["low"], repeat=1, progress=lambda s: None)
     assert not (tmp_path / "x.ini").exists()
+    # By default tune minimises the final frame's error; an analytic capture has no reference frame, so it takes
+    # the costliest configuration, and a rendered one the lowest FLIP.
+    chosen, summary = tune(caps, 1e6, tmp_path / "y.ini", ["low", "high-half"], repeat=1, progress=lines.append)
+    assert all(s["error"] is None for s in summary)
+    assert chosen.name == max(summary, key=lambda s: s["ms"])["config"].name
+    real = [load_capture(REPO / "captures" / "groove")]
+    chosen, summary = tune(real, 1e6, tmp_path / "z.ini", ["low", "medium-classic"], repeat=1, progress=lines.append)
+    assert chosen.name == min(summary, key=lambda s: s["error"])["config"].name

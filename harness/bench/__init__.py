@@ -8,7 +8,6 @@ measured in a second, untimed run compiled with SSILVB_DEBUG 1.
 from __future__ import annotations
 
 import statistics
-import subprocess
 
 import numpy as np
 
@@ -16,65 +15,81 @@ from ..capture import Capture
 from ..gpu import Device
 from ..io import to_linear, to_srgb
 from ..metrics import ao_errors, flip, relative_errors, ssim
-from ..run import REPO, run_effect
+from ..run import commit, run_effect
 from .configs import Config, resolve
 
 RECORD_KEYS = ("capture", "config", "technique", "device", "commit", "width", "height", "passes", "total_ms",
                "total_ms_min", "total_ms_max", "error", "skipped")
-ERROR_KEYS = ("ao_mae", "ao_rmse", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim")
-# Where SSILVB.fx (and its baselines) leave their results.
-AO_OUTPUT = ("SSILVB_DenoisedTex", 3)
+ERROR_KEYS = ("ao_mae", "ao_rmse", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim", "ambient_share_mae",
+              "albedo_mae")
+SKIP_KEYS = ("sky_pixels", "tiny_radius_pixels", "fullmask_samples", "offscreen_samples", "nonew_samples")
 
 
-def commit() -> str:
-    try:
-        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=REPO, capture_output=True,
-                             text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=REPO,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-        return (rev + ("-dirty" if dirty else "")) or "unknown"
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
+def _linear(cap: Capture, presented: np.ndarray) -> np.ndarray:
+    """What the effect presents (display-encoded for an SDR capture) in linear light."""
+    return to_linear(presented) if cap.colour_encoding == "srgb" else presented
 
 
-def _errors(cap: Capture, cfg: Config, outputs: dict) -> dict:
+def _errors(cap: Capture, res) -> dict:
+    """Errors of the results the effect declares (res.result) against the capture's references."""
     err = dict.fromkeys(ERROR_KEYS)
-    if cfg.defines.get("SSILVB_FETCH_ONLY") == "1":
-        return err  # the roofline twin makes no image
-    if "ao" in cap.references and AO_OUTPUT[0] in outputs:
-        err.update(ao_errors(outputs[AO_OUTPUT[0]][..., AO_OUTPUT[1]], cap.references["ao"]))
-    # Indirect light exists from SSILVB_FEATURES 2 on (the GTAO baseline computes none).
-    if "indirect" in cap.references and int(cfg.defines.get("SSILVB_FEATURES", "2")) >= 2 and \
-            cfg.technique != "SSILVB_GTAO":
-        err.update(relative_errors(outputs[AO_OUTPUT[0]][..., :3], cap.references["indirect"]))
-    if "final" in cap.references and "final" in outputs:
+    ao = res.result("ao")
+    if "ao" in cap.references and ao is not None:
+        err.update(ao_errors(ao, cap.references["ao"]))
+    indirect = res.result("indirect")
+    if "indirect" in cap.references and indirect is not None:
+        err.update(relative_errors(indirect, cap.references["indirect"]))
+    if "final" in cap.references and ao is not None:  # an effect that makes an image (not a fetch-only twin)
         ref = cap.references["final"]
-        out = outputs["final"][..., :3]
-        out_lin = to_linear(out) if cap.colour_encoding == "srgb" else out
-        err["final_flip"] = flip(ref, out_lin)
+        out = res.outputs["final"][..., :3]
+        err["final_flip"] = flip(ref, _linear(cap, out))
         err["final_ssim"] = ssim(to_srgb(ref), out if cap.colour_encoding == "srgb" else to_srgb(out))
     return err
 
 
-def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
-    """Fractions skipped by each skip path, from the SSILVB_DEBUG targets of the same configuration."""
-    if cfg.defines.get("SSILVB_FETCH_ONLY") == "1":
+def _estimates(cap: Capture, cfg: Config, dev: Device, res, cache: dict) -> dict:
+    """The accurate composite's estimates (the effect's declared debug views "ambient_share" and "albedo")
+    against the references: the ambient share's mean absolute error as a fraction of the frame's mean linear
+    colour, and the albedo's mean absolute error, over the pixels with a surface. They depend on the frame and
+    the lighting settings, not on the quality: one untimed run per view, shared by configurations that agree
+    on everything else."""
+    refs = cap.references
+    if res.result("ao") is None or "albedo" not in refs or "presented_ambient" not in refs or \
+            not {"ambient_share", "albedo"} <= set(res.views):
         return {}
+    lighting = {k: v for k, v in cfg.uniforms.items() if not k.startswith(("SSILVB_Quality", "SSILVB_Custom"))}
+    key = (cap.name, str(cfg.effect), str(cfg.preset), tuple(sorted(cfg.defines.items())),
+           tuple(sorted(lighting.items())))
+    if key not in cache:
+        surface = refs["albedo"][..., 0] >= 0
+        frame = _linear(cap, cap.colour)[surface].mean()
+        est = {}
+        for view, ref_key, out_key in (("ambient_share", "presented_ambient", "ambient_share_mae"),
+                                       ("albedo", "albedo", "albedo_mae")):
+            uniform, value = res.views[view]
+            r = run_effect(cap, cfg.effect, cfg.preset, cfg.defines, {**cfg.uniforms, uniform: str(value)}, dev,
+                           repeat=1, warmup=0)
+            d = np.abs(_linear(cap, r.outputs["final"][..., :3])[surface] - refs[ref_key][surface]).mean()
+            est[out_key] = float(d / max(frame, 1e-12) if view == "ambient_share" else d)
+        cache[key] = est
+    return cache[key]
+
+
+def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
+    """Fractions skipped by each skip path, from the counters the effect declares when compiled with
+    SSILVB_DEBUG 1 (none for a fetch-only twin, which declares no results)."""
     res = run_effect(cap, cfg.effect, cfg.preset, {**cfg.defines, "SSILVB_DEBUG": "1"}, cfg.uniforms, dev,
                      repeat=1, warmup=0)
-    skips, classes = res.outputs["SSILVB_SlicesSkipsTex"], res.outputs["SSILVB_SlicesDebugTex"]
-    return {"sky_pixels": float(skips[..., 0].mean()), "tiny_radius_pixels": float(skips[..., 1].mean()),
-            "fullmask_samples": float(skips[..., 2].mean()), "offscreen_samples": float(skips[..., 3].mean()),
-            "nonew_samples": float(classes[..., 0].mean())}
+    return {k: float(res.result(k).mean()) for k in SKIP_KEYS if res.result(k) is not None}
 
 
-def _near(cap: Capture, cfg: Config, outputs: dict) -> dict:
+def _near(cap: Capture, res) -> dict:
     """Indirect light against the within-radius reference: the method's own error, without the radius's.
     Not part of the JSON records (their keys are fixed); the Markdown tables show it."""
-    if "indirect_near" not in cap.references or int(cfg.defines.get("SSILVB_FEATURES", "2")) < 2 or \
-            cfg.technique == "SSILVB_GTAO" or cfg.defines.get("SSILVB_FETCH_ONLY") == "1":
+    indirect = res.result("indirect")
+    if "indirect_near" not in cap.references or indirect is None:
         return {}
-    e = relative_errors(outputs[AO_OUTPUT[0]][..., :3], cap.references["indirect_near"])
+    e = relative_errors(indirect, cap.references["indirect_near"])
     return {"near_rel_rmse": e["gi_rel_rmse"], "near_bias": e["gi_bias"]}
 
 
@@ -84,6 +99,7 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
     schema, by (capture, configuration): the indirect-light error against the within-radius reference."""
     records = []
     rev = commit()
+    cache: dict = {}
     with Device(device) as dev:
         total = len(captures) * len(configs)
         for ci, cap in enumerate(captures):
@@ -95,12 +111,13 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                     "capture": cap.name, "config": cfg.name, "technique": cfg.technique,
                     "device": res.device["name"], "commit": rev, "width": cap.width, "height": cap.height,
                     "passes": res.pass_ms, "total_ms": statistics.median(totals), "total_ms_min": min(totals),
-                    "total_ms_max": max(totals), "error": _errors(cap, cfg, res.outputs),
+                    "total_ms_max": max(totals), "error": _errors(cap, res),
                     "skipped": _skipped(cap, cfg, dev) if skips else {},
                 }
+                rec["error"].update(_estimates(cap, cfg, dev, res, cache) if skips else {})
                 records.append(rec)
                 if extras is not None:
-                    extras[(cap.name, cfg.name)] = _near(cap, cfg, res.outputs)
+                    extras[(cap.name, cfg.name)] = _near(cap, res)
                 e = rec["error"]["ao_mae"]
                 progress(f"[{ci * len(configs) + ki + 1}/{total}] {cap.name} {cfg.name}: "
                          f"{rec['total_ms']:.2f} ms (min {rec['total_ms_min']:.2f}, max {rec['total_ms_max']:.2f})"
@@ -108,27 +125,39 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
     return records
 
 
+def _off_ratio(records: list[dict], rows: list[dict]) -> float | None:
+    """Mean final FLIP of `rows` over the mean of the untouched frame's (`off`) on the same captures."""
+    off = {r["capture"]: r["error"]["final_flip"] for r in records if r["config"] == "off"}
+    pairs = [(r["error"]["final_flip"], off[r["capture"]]) for r in rows
+             if r["error"]["final_flip"] is not None and off.get(r["capture"]) is not None]
+    return sum(a for a, _ in pairs) / sum(b for _, b in pairs) if pairs and sum(b for _, b in pairs) > 0 else None
+
+
 def summary(records: list[dict], extras: dict | None = None) -> str:
     """Means over the captures per configuration (medians for the within-radius bias, which a single dark
-    capture would dominate), as the README quotes them."""
+    capture would dominate), as the README quotes them; FLIP / off is the mean final FLIP over the mean of the
+    untouched frame's on the same captures (below 1: the effect brings the frame closer to the truth)."""
     extras = extras or {}
     caps = list(dict.fromkeys(r["capture"] for r in records))
     r0 = records[0]
     out = [f"### Means over {len(caps)} captures ({r0['width']}x{r0['height']} first, {r0['device']}, "
            f"commit {r0['commit']})\n",
-           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | SSIM "
-           "| Slices ms | total ms |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | FLIP / off | SSIM "
+           "| ambient share MAE | albedo MAE | Slices ms | total ms |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 
     def mean(vals, f=statistics.mean):
         vals = [v for v in vals if v is not None]
         return f(vals) if vals else None
     for cfg in dict.fromkeys(r["config"] for r in records):
         rows = [r for r in records if r["config"] == cfg]
-        e = {k: mean([r["error"][k] for r in rows]) for k in ERROR_KEYS}
+
+        def e(k, rows=rows):
+            return mean([r["error"][k] for r in rows])
         near = mean([extras.get((r["capture"], cfg), {}).get("near_bias") for r in rows], statistics.median)
-        out.append(f"| {cfg} | {_f(e['ao_mae'])} | {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {_f(near)} "
-                   f"| {_f(e['final_flip'])} | {_f(e['final_ssim'])} "
+        out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {_f(near)} "
+                   f"| {_f(e('final_flip'))} | {_f(_off_ratio(records, rows), 3)} | {_f(e('final_ssim'))} "
+                   f"| {_f(e('ambient_share_mae'))} | {_f(e('albedo_mae'))} "
                    f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} "
                    f"| {mean([r['total_ms'] for r in rows]):.2f} |")
     out.append("")
@@ -137,7 +166,8 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
 
 def markdown(records: list[dict], extras: dict | None = None) -> str:
     """The means over captures (summary), then one table per capture: configuration, total and slice-pass
-    time, errors, skipped fractions (and, with `extras`, the indirect-light error within the radius)."""
+    time, errors (FLIP also against the untouched frame's), skipped fractions (and, with `extras`, the
+    indirect-light error within the radius)."""
     extras = extras or {}
     out = [summary(records, extras)]
     for cap in dict.fromkeys(r["capture"] for r in records):
@@ -145,8 +175,9 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
         r0 = rows[0]
         out.append(f"### {cap} ({r0['width']}x{r0['height']}, {r0['device']}, commit {r0['commit']})\n")
         out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias "
-                   "| GI within radius: rel. RMSE, bias | FLIP | SSIM | skipped |")
-        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+                   "| GI within radius: rel. RMSE, bias | FLIP | FLIP / off | SSIM | ambient share MAE | albedo MAE "
+                   "| skipped |")
+        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             e = r["error"]
             sk = ", ".join(f"{k} {v:.3f}" for k, v in r["skipped"].items() if v > 0)
@@ -155,14 +186,14 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
             out.append(f"| {r['config']} | {r['total_ms']:.2f} ({r['total_ms_min']:.2f}-{r['total_ms_max']:.2f}) "
                        f"| {r['passes'].get('Slices', float('nan')):.2f} | {_f(e['ao_mae'])} | {_f(e['ao_rmse'])} "
                        f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {near} | {_f(e['final_flip'])} "
-                       f"| {_f(e['final_ssim'])} "
-                       f"| {sk or '-'} |")
+                       f"| {_f(_off_ratio(records, [r]), 3)} | {_f(e['final_ssim'])} "
+                       f"| {_f(e.get('ambient_share_mae'))} | {_f(e.get('albedo_mae'))} | {sk or '-'} |")
         out.append("")
     return "\n".join(out)
 
 
-def _f(v) -> str:
-    return "-" if v is None else f"{v:.4f}"
+def _f(v, digits: int = 4) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
 
 
 def pareto_plot(records: list[dict], path, title: str = "") -> None:

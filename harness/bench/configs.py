@@ -1,7 +1,9 @@
 """Bench configurations: a name, an effect file, preprocessor definitions and uniform values.
 
-The quality presets come from SSILVB.fx itself (the items of its SSILVB_Quality combo, "Low (1 x 4)" and
-so on): the bench keeps no second table of slices and steps.
+CONFIGS_LIST is the one list of them, each with what it measures (`ssilvb bench --list` prints it, and
+README.md's list is generated from it by `python -m harness.bench.configs`). Families marked with <q> exist for
+every quality preset; the quality presets come from SSILVB.fx itself (the items of its SSILVB_Quality combo,
+"Low (1 x 4)" and so on), so the bench keeps no second table of slices and steps.
 """
 from __future__ import annotations
 
@@ -24,15 +26,26 @@ class Config:
     defines: dict = field(default_factory=dict)
     uniforms: dict = field(default_factory=dict)
     preset: Path | None = None
+    doc: str = ""
 
     @property
     def technique(self) -> str:
-        return {GTAO: "SSILVB_GTAO", HBIL: "SSILVB_HBIL"}.get(self.effect, "SSILVB")
+        """The technique the effect declares first (the one ReShade's list and the harness run)."""
+        return _effect(self.effect).technique().name
+
+
+_EFFECTS: dict = {}
+
+
+def _effect(path: Path):
+    if path not in _EFFECTS:
+        _EFFECTS[path] = fx.load_effect(path, fx.reshade_macros(64, 64), INCLUDE_DIRS)
+    return _EFFECTS[path]
 
 
 def _quality_items(effect: Path = DEFAULT_EFFECT) -> list[str]:
-    eff = fx.load_effect(effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
-    return [item.split()[0] for item in eff.uniforms["SSILVB_Quality"].annotations["ui_items"].split("\0") if item]
+    return [item.split()[0] for item in _effect(effect).uniforms["SSILVB_Quality"].annotations["ui_items"].split("\0")
+            if item]
 
 
 def quality_presets(effect: Path = DEFAULT_EFFECT) -> dict[str, int]:
@@ -40,58 +53,79 @@ def quality_presets(effect: Path = DEFAULT_EFFECT) -> dict[str, int]:
     return {item.lower(): i for i, item in enumerate(_quality_items(effect)) if item != "Custom"}
 
 
-# Algorithm variants (SSILVB.fx section 1) and skips, by the name the bench gives them.
-VARIANTS = {
-    "sectors-uniform": {"SSILVB_SECTORS": "1"},
-    "rounding-ceil": {"SSILVB_ROUNDING": "1"},
-    "rounding-floor": {"SSILVB_ROUNDING": "2"},
-    "backface-ray": {"SSILVB_BACKFACE": "1"},
-    "thickness-constant": {"SSILVB_THICKNESS_MODEL": "0"},
-    "mips-1": {"SSILVB_DEPTH_MIPS": "1"},
-    "connect-off": {"SSILVB_CONNECT": "0"},
-    "fetchonly": {"SSILVB_FETCH_ONLY": "1"},
-}
-# Uniform variants, by the name the bench gives them (settings a user may change in ReShade's UI).
-UNIFORM_VARIANTS = {
-    "continuity-0": {"SSILVB_Continuity": "0"},  # join samples by the thickness test alone
-    "continuity-4": {"SSILVB_Continuity": "4"},
-}
-SKIPS = {"sky": "SSILVB_SKIP_SKY", "fullmask": "SSILVB_SKIP_FULLMASK", "nonew": "SSILVB_SKIP_NONEW",
-         "tiny": "SSILVB_SKIP_TINY"}
+# (name pattern, qualities it exists for, effect, definitions, uniforms, what it measures). "<q>" is replaced by
+# each quality's name; the quality's own uniform is added. "all": every quality preset of the effect.
+_FAMILIES = [
+    ("<q>", "all", DEFAULT_EFFECT, {}, {}, "the effect's defaults at that quality"),
+    ("<q>-half", "all", DEFAULT_EFFECT, {"SSILVB_HALF_RES": "1"}, {}, "the slice pass at half resolution"),
+    ("<q>-classic", "all", DEFAULT_EFFECT, {}, {"SSILVB_Composite": "1"},
+     "the classic composite: the frame times the occlusion plus a bounce in the frame's colour"),
+    ("<q>-mips-1", "all", DEFAULT_EFFECT, {"SSILVB_DEPTH_MIPS": "1"}, {}, "full-resolution depth for every sample"),
+    ("ao-<q>", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0"}, {}, "AO only, against gtao-<q>"),
+    ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
+    ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
+    ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"SSILVB_FETCH_ONLY": "1"}, {},
+     "the slice pass's fetch-only twin: its memory floor (roofline)"),
+    ("ao-<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "SSILVB_FETCH_ONLY": "1"}, {},
+     "the AO-only slice pass's fetch-only twin"),
+    ("<q>-indirect-ao-radius", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_IndirectRadius": "0.05"},
+     "indirect light gathered within the AO radius only (no far steps)"),
+    ("<q>-indirect-4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_IndirectRadius": "4"},
+     "indirect light gathered out to 4 m (the default is 8 m)"),
+    ("<q>-indirect-16", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_IndirectRadius": "16"},
+     "indirect light gathered out to 16 m"),
+    ("<q>-frame-ambient", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_AmbientSource": "2"},
+     "directional ambient weighted by the frame's colour in each direction"),
+    ("<q>-ambient-sky", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_AmbientLevelSource": "1"},
+     "the ambient level read from the sky alone"),
+    ("<q>-ambient-dark", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_AmbientLevelSource": "2"},
+     "the ambient level read from the darkest surfaces alone"),
+    ("<q>-albedo-0.4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Albedo": "0.4"}, "typical albedo 0.4 (default 0.5)"),
+    ("<q>-albedo-0.6", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Albedo": "0.6"}, "typical albedo 0.6 (default 0.5)"),
+    ("<q>-thickness-constant", ("medium",), DEFAULT_EFFECT, {"SSILVB_THICKNESS_MODEL": "0"}, {},
+     "the paper's constant thickness"),
+    ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},
+     "samples joined by the thickness test alone"),
+    ("<q>-continuity-4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "4"}, "a steeper continuity slope"),
+]
+_SKIPS = {"sky": "SSILVB_SKIP_SKY", "fullmask": "SSILVB_SKIP_FULLMASK", "nonew": "SSILVB_SKIP_NONEW",
+          "tiny": "SSILVB_SKIP_TINY"}
+for _skip, _macro in _SKIPS.items():
+    _FAMILIES.append((f"<q>-noskip-{_skip}", ("medium",), DEFAULT_EFFECT, {_macro: "0"}, {},
+                      f"the {_skip} skip switched off, to measure what it saves"))
 
 
-def builtin() -> dict[str, Config]:
-    out: dict[str, Config] = {}
-    for q, index in quality_presets().items():
-        u = {"SSILVB_Quality": str(index)}
-        out[q] = Config(q, uniforms=u)
-        out[f"{q}-half"] = Config(f"{q}-half", defines={"SSILVB_HALF_RES": "1"}, uniforms=u)
-        # AO alone, against GTAO at the same slices and steps (both with SSILVB_FEATURES 0).
-        out[f"ao-{q}"] = Config(f"ao-{q}", defines={"SSILVB_FEATURES": "0"}, uniforms=u)
-        out[f"gtao-{q}"] = Config(f"gtao-{q}", GTAO, {"SSILVB_FEATURES": "0"}, u)
-        out[f"hbil-{q}"] = Config(f"hbil-{q}", HBIL, {}, u)
-        for v, d in VARIANTS.items():
-            out[f"{q}-{v}"] = Config(f"{q}-{v}", defines=d, uniforms=u)
-        for v, d in UNIFORM_VARIANTS.items():
-            out[f"{q}-{v}"] = Config(f"{q}-{v}", uniforms={**u, **d})
-        out[f"ao-{q}-fetchonly"] = Config(f"ao-{q}-fetchonly", defines={"SSILVB_FEATURES": "0",
-                                                                        "SSILVB_FETCH_ONLY": "1"}, uniforms=u)
-        for s, macro in SKIPS.items():
-            out[f"{q}-noskip-{s}"] = Config(f"{q}-noskip-{s}", defines={macro: "0"}, uniforms=u)
-    # The effect at zero strength: the presented frame itself, the baseline every final-frame error must beat.
-    out["off"] = Config("off", uniforms={"SSILVB_AOStrength": "0", "SSILVB_IndirectStrength": "0"})
-    # Dense sampling, far beyond any preset: what the bitmask converges to (Quality Custom, 16 x 32).
-    custom = _quality_items().index("Custom")
-    out["dense"] = Config("dense", uniforms={"SSILVB_Quality": str(custom), "SSILVB_CustomSlices": "16",
-                                             "SSILVB_CustomSteps": "32"})
+def _configs_list() -> list[Config]:
+    out = []
+    qualities = quality_presets()
+    for pattern, which, effect, defines, uniforms, doc in _FAMILIES:
+        for q, index in qualities.items():
+            if which == "all" or q in which:
+                out.append(Config(pattern.replace("<q>", q), effect, dict(defines),
+                                  {"SSILVB_Quality": str(index), **uniforms}, doc=doc))
+    custom = str(_quality_items().index("Custom"))
+    dense = {"SSILVB_Quality": custom, "SSILVB_CustomSlices": "16", "SSILVB_CustomSteps": "32",
+             "SSILVB_CustomFarSteps": "16"}
+    out.append(Config("dense", uniforms=dense, doc="16 slices x 32 steps (+16 far): what the bitmask converges to"))
+    out.append(Config("dense-mips-1", defines={"SSILVB_DEPTH_MIPS": "1"}, uniforms=dense,
+                      doc="dense with full-resolution depth for every sample"))
+    out.append(Config("off", uniforms={"SSILVB_AOStrength": "0", "SSILVB_IndirectStrength": "0"},
+                      doc="the presented frame untouched (Medium at zero strength): the baseline for final-frame "
+                          "errors; its AO and indirect columns are Medium's, computed but not applied"))
     return out
 
 
-DEFAULT_SET = ["low", "medium", "high", "ultra", "medium-half", "ao-medium", "gtao-medium", "hbil-medium",
-               "medium-sectors-uniform", "medium-rounding-ceil", "medium-backface-ray", "medium-thickness-constant",
-               "medium-connect-off",
-               "medium-fetchonly", "ao-medium-fetchonly", "medium-noskip-sky", "medium-noskip-fullmask",
-               "medium-noskip-nonew", "medium-noskip-tiny"]
+CONFIGS_LIST: list[Config] = []
+
+
+def builtin() -> dict[str, Config]:
+    if not CONFIGS_LIST:
+        CONFIGS_LIST.extend(_configs_list())
+    return {c.name: c for c in CONFIGS_LIST}
+
+
+DEFAULT_SET = ["low", "medium", "high", "ultra", "medium-half", "medium-classic", "ao-medium", "gtao-medium",
+               "hbil-medium", "medium-indirect-ao-radius", "medium-fetchonly", "ao-medium-fetchonly", "off"]
 
 
 def resolve(names: list[str] | None) -> list[Config]:
@@ -102,10 +136,24 @@ def resolve(names: list[str] | None) -> list[Config]:
         if name.endswith(".ini"):
             p = Path(name)
             read_preset(p)  # fails early with the file and line
-            out.append(Config(p.stem, preset=p))
+            out.append(Config(p.stem, preset=p, doc=f"the preset {p}"))
         elif name in table:
             out.append(table[name])
         else:
-            raise HarnessError(f"unknown bench configuration {name!r}; known: {', '.join(sorted(table))}, "
+            raise HarnessError(f"unknown bench configuration {name!r} (`ssilvb bench --list` lists them), "
                                "or a path to a ReShadePreset.ini")
     return out
+
+
+def listing(markdown: bool = False) -> str:
+    """The configurations and what each measures, for `ssilvb bench --list` and README.md."""
+    rows = builtin().values()
+    if not markdown:
+        width = max(len(c.name) for c in rows)
+        return "\n".join(f"{c.name:{width}}  {c.doc}" for c in rows)
+    return "\n".join(["| configuration | what it measures |", "| --- | --- |"]
+                     + [f"| `{c.name}` | {c.doc} |" for c in rows])
+
+
+if __name__ == "__main__":
+    print(listing(markdown=True))

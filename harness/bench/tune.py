@@ -1,5 +1,6 @@
-"""`ssilvb tune`: the configuration with the lowest AO error whose time fits a budget on the given captures
-(on the current device), written as a ReShadePreset.ini with the captures' depth and camera settings."""
+"""`ssilvb tune`: the configuration with the lowest error (of the final frame, by default) whose time fits a
+budget on the given captures (on the current device), written as a ReShadePreset.ini with the captures' depth
+and camera settings."""
 from __future__ import annotations
 
 import statistics
@@ -14,38 +15,48 @@ from . import run_bench
 from .configs import Config, builtin
 
 CANDIDATES = ["low", "medium", "high", "ultra", "low-half", "medium-half", "high-half", "ultra-half"]
+# What tune minimises: the record's error key and how it is named.
+OBJECTIVES = {"final": ("final_flip", "final FLIP"), "ao": ("ao_mae", "AO MAE")}
 
 
 def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[str] | None = None,
-         repeat: int = 3, device: str = "auto", progress=print,
-         settings_only: bool = False) -> tuple[Config, list[dict]]:
-    """`settings_only`: write only the configuration (a quality preset for any game), not the captures'
-    depth and camera settings."""
+         repeat: int = 3, device: str = "auto", progress=print, settings_only: bool = False,
+         objective: str = "final") -> tuple[Config, list[dict]]:
+    """The configuration with the lowest mean error within `budget_ms`: the final frame's HDR-FLIP against the
+    reference frame (`objective` "final", what a player sees) or the AO buffer's error ("ao"); the costliest
+    within the budget where the captures have no such reference. `settings_only`: write only the configuration
+    (a quality preset for any game), not the captures' depth and camera settings."""
+    if objective not in OBJECTIVES:
+        raise HarnessError(f"unknown objective {objective!r} ({', '.join(OBJECTIVES)})")
+    key, label = OBJECTIVES[objective]
     depth = {tuple(sorted(c.reshade_depth.items())) for c in captures}
     if len(depth) != 1 and not settings_only:
         raise HarnessError("the captures disagree on their ReShade depth settings: tune one game at a time")
     table = builtin()
+    unknown = [n for n in (candidates or CANDIDATES) if n not in table]
+    if unknown:
+        raise HarnessError(f"unknown configuration {unknown[0]!r} (`ssilvb bench --list` lists them)")
     configs = [table[n] for n in (candidates or CANDIDATES)]
     records = run_bench(captures, configs, repeat, device, progress, skips=False)
     summary = []
     for cfg in configs:
         rows = [r for r in records if r["config"] == cfg.name]
-        errs = [r["error"]["ao_mae"] for r in rows if r["error"]["ao_mae"] is not None]
+        errs = [r["error"][key] for r in rows if r["error"][key] is not None]
         summary.append({"config": cfg, "ms": statistics.mean(r["total_ms"] for r in rows),
-                        "ao_mae": statistics.mean(errs) if errs else None})
+                        "error": statistics.mean(errs) if len(errs) == len(rows) else None})
     fitting = [s for s in summary if s["ms"] <= budget_ms]
     for s in summary:
         fits = "fits" if s["ms"] <= budget_ms else "over budget"
-        err = "no AO reference" if s["ao_mae"] is None else f"AO MAE {s['ao_mae']:.4f}"
-        progress(f"  {s['config'].name:12} {s['ms']:8.2f} ms  {err:18} {fits}")
+        err = "no reference" if s["error"] is None else f"{label} {s['error']:.4f}"
+        progress(f"  {s['config'].name:12} {s['ms']:8.2f} ms  {err:22} {fits}")
     if not fitting:
         fastest = min(summary, key=lambda s: s["ms"])
         raise HarnessError(f"no configuration fits {budget_ms:g} ms here; the fastest, {fastest['config'].name}, "
                            f"takes {fastest['ms']:.2f} ms")
-    scored = [s for s in fitting if s["ao_mae"] is not None]
-    best = min(scored, key=lambda s: s["ao_mae"]) if scored else max(fitting, key=lambda s: s["ms"])
-    why = (f"lowest AO error ({best['ao_mae']:.4f}) of the {len(fitting)} configurations within {budget_ms:g} ms"
-           if scored else f"the costliest within {budget_ms:g} ms (the captures have no AO reference)")
+    scored = [s for s in fitting if s["error"] is not None]
+    best = min(scored, key=lambda s: s["error"]) if scored else max(fitting, key=lambda s: s["ms"])
+    why = (f"lowest {label} ({best['error']:.4f}) of the {len(fitting)} configurations within {budget_ms:g} ms"
+           if scored else f"the costliest within {budget_ms:g} ms (the captures have no reference for {label})")
     progress(f"tune: chose {best['config'].name} ({best['ms']:.2f} ms on {records[0]['device']}): {why}")
     write_preset(best["config"], None if settings_only else captures[0], out)
     return best["config"], summary

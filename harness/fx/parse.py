@@ -174,6 +174,40 @@ class Effect:
         raise FxError(f"no technique named {name!r} (declared: {', '.join(t.name for t in self.techniques)})",
                       self.path)
 
+    def outputs(self) -> dict[str, tuple[str, list[int]]]:
+        """The results the effect declares on its textures with `output = "name:channels ..."` (channels from
+        rgba, e.g. "indirect:rgb ao:a"): name -> (texture, channel indices)."""
+        out = {}
+        for tex in self.textures.values():
+            for name, channels in _output_items(tex.annotations.get("output"), tex.where):
+                out[name] = (tex.name, ["rgba".index(c) for c in channels])
+        return out
+
+    def views(self) -> dict[str, tuple[str, int]]:
+        """The debug views the effect declares on an int uniform with `output = "name:value ..."`: name ->
+        (uniform, the value that shows it)."""
+        out = {}
+        for u in self.uniforms.values():
+            for name, value in _output_items(u.annotations.get("output"), u.where, values=True):
+                out[name] = (u.name, int(value))
+        return out
+
+
+def _output_items(text, where: str, values: bool = False) -> list[tuple[str, str]]:
+    if text is None:
+        return []
+    if not isinstance(text, str):
+        raise FxError("the output annotation must be a string", where)
+    items = []
+    for item in text.split():
+        name, _, rest = item.partition(":")
+        ok = name.isidentifier() and (rest.isdigit() if values else
+                                      rest and all(c in "rgba" for c in rest) and len(set(rest)) == len(rest))
+        if not ok:
+            raise FxError(f"output annotation item {item!r} is not name:{'value' if values else 'channels'}", where)
+        items.append((name, rest))
+    return items
+
 
 # --------------------------------------------------------------------------------------------------------------
 # Parser

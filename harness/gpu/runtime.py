@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import struct
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import vulkan as vk
@@ -82,8 +83,11 @@ class _Pass:
 class EffectRunner:
     """An effect prepared for one frame size on one device. Use as a context manager or call close()."""
 
-    def __init__(self, device: Device, effect, modules: dict, width: int, height: int, technique=None):
+    def __init__(self, device: Device, effect, modules: dict, width: int, height: int, technique=None,
+                 texture_dirs: list | None = None):
         self.dev, self.effect, self.width, self.height = device, effect, width, height
+        self.texture_dirs = [Path(d) for d in texture_dirs] if texture_dirs is not None else \
+            [Path(effect.path).resolve().parent]
         self.tech = effect.technique(technique)
         self.images: dict[str, _Image] = {}
         self.samplers: dict[str, object] = {}
@@ -108,6 +112,7 @@ class EffectRunner:
                 self.passes.append(self._create_pass(p, modules))
             self._create_queries()
             self._init_layouts()
+            self._load_sources()
         except Exception:
             self.close()
             raise
@@ -161,6 +166,46 @@ class EffectRunner:
         self.depth = next((self.images[n] for n, t in self.effect.textures.items() if t.semantic == "DEPTH"), None)
         if self.color is None:  # an effect that never reads COLOR still has a back buffer to show
             self.color = self._new_image("<color>", BACKBUFFER_FORMAT, w, h, 1)
+
+    def _load_sources(self) -> None:
+        """Textures declared with `source = "file"` (ReShade's image textures) hold that image, found in the
+        texture folders (by default the effect's own), read with OpenImageIO: R, G, B, A in that order where the
+        file names them, else its channels in order; missing channels read 0 (alpha 1). The image must have the
+        texture's size."""
+        from ..io import read_image
+        jobs = []
+        for name, t in self.effect.textures.items():
+            src = t.annotations.get("source")
+            if t.semantic is not None or src is None:
+                continue
+            if not isinstance(src, str) or not src or Path(src).is_absolute() or ".." in Path(src).parts:
+                raise GpuError(f"{t.where}: source must name an image file in the texture folders, got {src!r}")
+            path = next((Path(d) / src for d in self.texture_dirs if (Path(d) / src).is_file()), None)
+            if path is None:
+                raise GpuError(f"{t.where}: source {src!r} not found in {', '.join(map(str, self.texture_dirs))}")
+            img = read_image(path, GpuError)
+            if img.pixels.shape[:2] != (t.height, t.width):
+                raise GpuError(f"{t.where}: {path} is {img.pixels.shape[1]}x{img.pixels.shape[0]}, the texture "
+                               f"{t.width}x{t.height}")
+            order = [img.channels.index(c) for c in "RGBA" if c in img.channels] or list(range(len(img.channels)))
+            data = img.pixels[..., order]
+            im = self.images[name]
+            full = np.zeros(data.shape[:2] + (im.fmt.channels,), np.float32)
+            if im.fmt.channels == 4 and data.shape[2] < 4:
+                full[..., 3] = 1.0
+            k = min(im.fmt.channels, data.shape[2])
+            full[..., :k] = data[..., :k]
+            jobs.append((im, encode(im.fmt, full)))
+        if jobs:
+            self._transfer([j[0] for j in jobs], [j[1] for j in jobs])
+            cmd = self.dev.command_buffer()
+            vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(
+                flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+            for im, _ in jobs:
+                self._generate_mips(cmd, im)
+            vk.vkEndCommandBuffer(cmd)
+            self.dev.submit_and_wait(cmd)
+            vk.vkFreeCommandBuffers(self.dev.device, self.dev.pool, 1, [cmd])
 
     def _all_images(self):
         yield from self.images.values()

@@ -24,7 +24,7 @@ from ..capture import Capture
 from ..errors import HarnessError
 from ..gpu import Device
 from ..io import read_image, write_image, write_text
-from ..run import DEFAULT_EFFECT, REPO, run_effect
+from ..run import DEFAULT_EFFECT, REPO, commit, run_effect
 
 GOLDENS = REPO / "tests" / "goldens"
 MEAN_TOLERANCE = 4e-4
@@ -93,7 +93,9 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
                     shutil.rmtree(folder)
                 for tex, data in res.outputs.items():
                     write_image(folder / f"{tex}.exr", data, "auto")  # half floats where they hold the data
-                meta = {"device": res.device["name"], "passes_ms": res.pass_ms}
+                where = Path(effect).resolve()
+                meta = {"device": res.device["name"], "passes_ms": res.pass_ms, "commit": commit(),
+                        "effect": str(where.relative_to(REPO)) if where.is_relative_to(REPO) else str(effect)}
                 write_text(meta_path, json.dumps(meta, indent=1) + "\n")
                 progress(f"{cap.name} {name}: goldens written to {folder}")
                 continue

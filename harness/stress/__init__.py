@@ -124,29 +124,30 @@ def check(case: Case, dev: Device, effect=DEFAULT_EFFECT) -> list[str]:
         CHECKS["n"] += 1
         if dt > case.time_limit_s:
             problems.append(f"took {dt:.1f} s, limit {case.time_limit_s:.0f} s")
-        runs.append(res.outputs)
-    out = runs[0]
+        runs.append(res)
+    first = runs[0]
+    out = first.outputs
     for name, data in out.items():
         CHECKS["n"] += 2
         if not np.isfinite(data).all():
             problems.append(f"{name}: {int((~np.isfinite(data)).sum())} non-finite values")
-        if not np.array_equal(data, runs[1][name], equal_nan=True):
+        if not np.array_equal(data, runs[1].outputs[name], equal_nan=True):
             problems.append(f"{name}: two runs differ")
     finite = np.where(np.isfinite(cap.colour), cap.colour, 0)
     lmax = float(((np.clip(finite, 0, 1).max() + 0.055) / 1.055) ** 2.4)
-    for name in ("SSILVB_SlicesTex", "SSILVB_DenoisedTex"):
-        d = out.get(name)
-        if d is None:
-            continue
-        CHECKS["n"] += 3
-        ao = d[..., 3]
-        if np.nanmin(ao) < 0 or np.nanmax(ao) > 1.0 + 1e-3:
-            problems.append(f"{name}: AO outside [0, 1] ({np.nanmin(ao):.4f} to {np.nanmax(ao):.4f})")
-        gi = d[..., :3]
-        if np.nanmin(gi) < 0:
-            problems.append(f"{name}: negative indirect light ({np.nanmin(gi):.4g})")
-        if np.nanmax(gi) > lmax * 1.001 + 1e-6:
-            problems.append(f"{name}: indirect light {np.nanmax(gi):.4g} above the bound {lmax:.4g}")
+    # The results the effect declares, before and after the denoiser.
+    for prefix in ("noisy_", ""):
+        ao, gi = first.result(prefix + "ao"), first.result(prefix + "indirect")
+        if ao is not None:
+            CHECKS["n"] += 1
+            if np.nanmin(ao) < 0 or np.nanmax(ao) > 1.0 + 1e-3:
+                problems.append(f"{prefix}ao: outside [0, 1] ({np.nanmin(ao):.4f} to {np.nanmax(ao):.4f})")
+        if gi is not None:
+            CHECKS["n"] += 2
+            if np.nanmin(gi) < 0:
+                problems.append(f"{prefix}indirect: negative ({np.nanmin(gi):.4g})")
+            if np.nanmax(gi) > lmax * 1.001 + 1e-6:
+                problems.append(f"{prefix}indirect: {np.nanmax(gi):.4g} above the bound {lmax:.4g}")
     return problems
 
 
@@ -172,7 +173,14 @@ def quick_cases() -> list[Case]:
         Case("features-3-half", *s, defines={"SSILVB_FEATURES": "3", "SSILVB_HALF_RES": "1"}),
         Case("features-0", *s, defines={"SSILVB_FEATURES": "0"}),
         Case("ultra-custom-max", *s, uniforms={"SSILVB_Quality": "4", "SSILVB_CustomSlices": "16",
-                                               "SSILVB_CustomSteps": "32"}),
+                                               "SSILVB_CustomSteps": "32", "SSILVB_CustomFarSteps": "32"}),
+        Case("indirect-radius-max", *s, uniforms={"SSILVB_IndirectRadius": "50"}),
+        Case("indirect-radius-below-radius", *s, uniforms={"SSILVB_IndirectRadius": "0.05"}),
+        Case("composite-classic", *s, uniforms={"SSILVB_Composite": "1"}),
+        Case("ambient-level-0-game-ao-1", *s, uniforms={"SSILVB_AmbientLevelSource": "3", "SSILVB_AmbientLevel": "0",
+                                                        "SSILVB_GameAO": "1", "SSILVB_Albedo": "0.95"}),
+        Case("ambient-level-max-hdr", *s, colour="hdr", uniforms={"SSILVB_AmbientLevelSource": "3",
+                                                                   "SSILVB_AmbientLevel": "10"}),
     ]
 
 
@@ -192,15 +200,20 @@ def full_cases() -> list[Case]:
         for depth in ("grazing", "noise", "checkerboard"):
             cases.append(Case(f"continuity{continuity}-{depth}", *s, depth=depth,
                               uniforms={"SSILVB_Continuity": continuity}))
+    for composite in ("0", "1"):
+        for kind in ("zeros", "hdr", "special"):
+            for level in ("frame", "0", "10"):
+                u = {"SSILVB_Composite": composite}
+                if level != "frame":
+                    u.update({"SSILVB_AmbientLevelSource": "3", "SSILVB_AmbientLevel": level})
+                cases.append(Case(f"composite{composite}-colour-{kind}-ambient-{level}", *s, colour=kind, uniforms=u))
     for q in range(5):
         for features in range(4):
             for half in (0, 1):
                 cases.append(Case(f"q{q}-f{features}-h{half}", *s, defines={"SSILVB_FEATURES": str(features),
                                                                               "SSILVB_HALF_RES": str(half)},
                                   uniforms={"SSILVB_Quality": str(q)}))
-    for variant in ({"SSILVB_SECTORS": "1"}, {"SSILVB_ROUNDING": "1"}, {"SSILVB_ROUNDING": "2"},
-                    {"SSILVB_BACKFACE": "1"}, {"SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
-                    {"SSILVB_CONNECT": "0"},
+    for variant in ({"SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
                     {"SSILVB_VISIBILITY": "1"}, {"SSILVB_VISIBILITY": "2"}):
         name = "-".join(f"{k[7:].lower()}{v}" for k, v in variant.items())
         cases.append(Case(f"variant-{name}-special", *s, depth="special", colour="special", defines=variant))

@@ -52,7 +52,8 @@ uint SSILVB_SectorMask(float u0, float u1)
 
 struct SSILVB_Visibility
 {
-    uint mask;
+    uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
+    uint aoMask; // occluded within the AO radius (a subset of mask)
     // Connected samples: the previous sample on this side (prevU -1: none to connect to), its depth and its
     // screen distance from the pixel.
     float prevU;
@@ -64,6 +65,7 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 {
     SSILVB_Visibility v;
     v.mask = 0u;
+    v.aoMask = 0u;
     v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
     return v;
 }
@@ -128,22 +130,25 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     uint newBits = bits & ~v.mask;
     light = float(SSILVB_CountBits(newBits)) / 32.0;
     v.mask |= bits;
+    if (smp.near)
+        v.aoMask |= bits;
     return newBits != 0u;
 }
 
-// No later sample can change anything.
+// No later sample can change anything (the AO mask is full, so the other is too).
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {
-    return v.mask == 0xFFFFFFFFu;
+    return v.aoMask == 0xFFFFFFFFu;
 }
 
-// The slice's AO: its unoccluded cosine-weighted share.
+// The slice's AO: its unoccluded cosine-weighted share within the AO radius.
 float SSILVB_VisibilityAO(SSILVB_Visibility v, SSILVB_Slice s)
 {
-    return 1.0 - float(SSILVB_CountBits(v.mask)) / 32.0;
+    return 1.0 - float(SSILVB_CountBits(v.aoMask)) / 32.0;
 }
 
-// The unoccluded share of sub-region k of 4 (quarters of the cosine-weighted slice).
+// The unoccluded share of sub-region k of 4 (quarters of the cosine-weighted slice), within the indirect
+// radius: directions not occluded there keep the ambient light, the others receive the indirect light.
 float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
 {
     return 1.0 - float(SSILVB_CountBits(v.mask & (0xFFu << uint(8 * k)))) / 8.0;

@@ -18,8 +18,10 @@
 
 struct SSILVB_Visibility
 {
-    float hPos; // slice angle of the horizon on the +ortho side
+    float hPos; // slice angle of the horizon on the +ortho side, within the indirect radius
     float hNeg; // and on the -ortho side
+    float aoPos; // the same within the AO radius
+    float aoNeg;
 };
 
 SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
@@ -27,6 +29,8 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
     SSILVB_Visibility v;
     v.hPos = s.n + SSILVB_HALF_PI; // horizons start at the hemisphere's edge
     v.hNeg = s.n - SSILVB_HALF_PI;
+    v.aoPos = v.hPos;
+    v.aoNeg = v.hNeg;
     return v;
 }
 
@@ -49,6 +53,10 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 #endif
         if (smp.side > 0.0) v.hPos = tC; else v.hNeg = tC;
     }
+    if (smp.near)
+    {
+        if (smp.side > 0.0) v.aoPos = min(v.aoPos, tC); else v.aoNeg = max(v.aoNeg, tC);
+    }
     return raises;
 }
 
@@ -59,11 +67,11 @@ bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 
 float SSILVB_VisibilityAO(SSILVB_Visibility v, SSILVB_Slice s)
 {
-    return saturate((SSILVB_Arc(s, v.hPos) + SSILVB_Arc(s, v.hNeg)) / max(s.mass, 1e-6));
+    return saturate((SSILVB_Arc(s, v.aoPos) + SSILVB_Arc(s, v.aoNeg)) / max(s.mass, 1e-6));
 }
 
 // The unoccluded share of sub-region k of 4: the part of the quarter [k/4, (k+1)/4] of the cosine-weighted
-// slice that lies between the horizons.
+// slice that lies between the horizons of the indirect radius.
 float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
 {
     float u0 = SSILVB_CosineCDF(s, v.hNeg), u1 = SSILVB_CosineCDF(s, v.hPos);

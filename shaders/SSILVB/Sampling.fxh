@@ -30,8 +30,10 @@ float2 SSILVB_Noise(float2 pixel, int frame)
 struct SSILVB_Params
 {
     int slices;
-    int steps;          // per side
-    float radius;       // view-space units
+    int steps;          // per side, within the AO radius
+    int farSteps;       // per side, between the AO radius and the indirect radius (indirect light only)
+    float radius;       // AO radius, view-space units
+    float giRadius;     // indirect radius, view-space units, >= radius
     float thickness;    // view-space units
     float continuity;   // depth change per unit of lateral distance that still joins two samples
     float power;        // step distribution exponent
@@ -62,6 +64,7 @@ struct SSILVB_Sample
     float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
+    bool near;          // within the AO radius (it occludes for AO, not only for indirect light)
 };
 
 // One slice: the plane through the eye, the pixel and a screen direction.
@@ -136,6 +139,14 @@ float SSILVB_StepDistance(int j, int steps, float jitter, float radiusPx, float 
 {
     float t = pow((float(j) + jitter) / float(steps), power);
     return 1.0 + t * max(radiusPx - 1.0, 0.0);
+}
+
+// Distance in pixels of far step j (0-based) of `farSteps`, from the AO radius out to the indirect radius
+// (both in pixels), with the same distribution and jitter.
+float SSILVB_FarStepDistance(int j, int farSteps, float jitter, float radiusPx, float giRadiusPx, float power)
+{
+    float t = pow((float(j) + jitter) / float(farSteps), power);
+    return max(radiusPx, 1.0) + t * max(giRadiusPx - max(radiusPx, 1.0), 0.0);
 }
 
 // Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that

@@ -6,8 +6,8 @@
 //
 // The march is shared; what a sample occludes is the visibility representation's, one header each with the
 // same interface (SSILVB_Visibility*): SSILVB/Bitmask.fxh (this effect) or SSILVB/Horizons.fxh (the GTAO and
-// HBIL baselines), chosen by SSILVB_VISIBILITY. To change the march, edit SSILVB_IntegrateSlices and
-// SSILVB_Gather; to change what a sample occludes, edit the representation.
+// HBIL baselines), chosen by SSILVB_VISIBILITY. To change the march, edit SSILVB_MarchSlice (where samples
+// go) and SSILVB_Gather (what one sample does); to change what a sample occludes, edit the representation.
 //
 // The including file provides the accessors (FidelityFX style: the core never touches resources):
 //   float  SSILVB_FetchViewZ(float2 uv, float lod);
@@ -89,11 +89,12 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.position = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
     smp.delta = smp.position - px.P;
     smp.d2 = dot(smp.delta, smp.delta);
-    if (!(smp.d2 <= prm.radius * prm.radius) || smp.d2 < 1e-12)
+    if (!(smp.d2 <= prm.giRadius * prm.giRadius) || smp.d2 < 1e-12)
     {
         SSILVB_VisibilityGap(vis);
         return false; // outside the search sphere (sky included), or the pixel itself
     }
+    smp.near = smp.d2 <= prm.radius * prm.radius;
     float invD = rsqrt(smp.d2);
     smp.w = smp.delta * invD;
     smp.dN = dot(smp.delta, px.N);
@@ -131,6 +132,67 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
 }
 
+// One slice, both sides: from the pixel outwards, the AO radius's steps then the far steps out to the indirect
+// radius (both in pixels), each sample read at the centre of its depth texel.
+void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
+                       inout float fetched, SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 uv,
+                       float jitter, float radiusPx, float giRadiusPx)
+{
+    int steps = prm.steps + prm.farSteps; // per side
+    bool full = false;
+    [loop] for (int side = 0; side < 2 && !full; side++)
+    {
+        float sgn = side == 0 ? 1.0 : -1.0;
+        SSILVB_VisibilityBeginSide(vis);
+        [loop] for (int j = 0; j < steps; j++)
+        {
+            float dist = j < prm.steps ? SSILVB_StepDistance(j, prm.steps, jitter, radiusPx, prm.power)
+                : SSILVB_FarStepDistance(j - prm.steps, prm.farSteps, jitter, radiusPx, giRadiusPx, prm.power);
+            float2 suv = uv + sgn * s.dirUV * dist;
+            if (any(suv < 0.0) || any(suv > 1.0))
+            {
+                count.off += float(steps - j);
+                break; // off screen: nothing further along this side is known
+            }
+            // Coarser depth for far samples, read at the centre of its texel.
+            float lod = SSILVB_DepthLod(dist);
+            suv = SSILVB_TexelCentre(suv, lod, prm.pixelSize);
+#if SSILVB_FETCH_ONLY
+            SSILVB_FetchOnly(fetched, suv, lod);
+#else
+            if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
+            {
+                full = true;
+                count.full += float(steps - j - 1 + (side == 0 ? steps : 0));
+                break;
+            }
+#endif
+        }
+    }
+}
+
+#if SSILVB_FEATURES >= 1
+// Directional ambient of one slice: 4 sub-regions, each lit from its centre direction by its unoccluded share
+// (amb), the same lookups unoccluded (open), and the GGX lobe's weight of the 4 directions (specNorm).
+void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px, float alpha, out float3 amb,
+                         out float3 open, out float specNorm)
+{
+    amb = 0.0;
+    open = 0.0;
+    specNorm = 0.0;
+    [unroll] for (int k = 0; k < 4; k++)
+    {
+        float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25);
+        float3 wk = cos(tk) * px.V + sin(tk) * s.ortho;
+        float3 Lk = SSILVB_AmbientRadiance(wk, px.P);
+        float unset = SSILVB_VisibilityUnset(vis, s, k);
+        amb += unset * Lk * 0.25;
+        open += Lk * 0.25;
+        specNorm += SSILVB_GGX(saturate(dot(px.N, normalize(px.V + wk))), alpha) * 0.25;
+    }
+}
+#endif
+
 SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3 N, SSILVB_Params prm)
 {
     SSILVB_Lighting r = SSILVB_Unoccluded();
@@ -139,9 +201,19 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     px.N = N;
     px.V = -P * rsqrt(dot(P, P));
     px.VdotN = dot(px.V, N);
+#if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
+    prm.giRadius = prm.radius; // no indirect light: nothing to gather beyond the AO radius
+    prm.farSteps = 0;
+#endif
+    if (prm.giRadius <= prm.radius) // nothing beyond the AO radius
+    {
+        prm.giRadius = prm.radius;
+        prm.farSteps = 0;
+    }
     float radiusPx = prm.radius * prm.focalPx / P.z;
+    float giRadiusPx = prm.giRadius * prm.focalPx / P.z;
 #if SSILVB_SKIP_TINY
-    if (radiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
+    if (giRadiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
     {
         r.skips.y = 1.0;
         return r;
@@ -163,56 +235,16 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         float w = s.projLen * s.mass;
         float3 gi = 0.0, spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
-        bool full = false;
-        [loop] for (int side = 0; side < 2 && !full; side++)
-        {
-            float sgn = side == 0 ? 1.0 : -1.0;
-            SSILVB_VisibilityBeginSide(vis);
-            [loop] for (int j = 0; j < prm.steps; j++)
-            {
-                float dist = SSILVB_StepDistance(j, prm.steps, noise.y, radiusPx, prm.power);
-                float2 suv = uv + sgn * s.dirUV * dist;
-                if (any(suv < 0.0) || any(suv > 1.0))
-                {
-                    count.off += float(prm.steps - j);
-                    break; // off screen: nothing further along this side is known
-                }
-                // Coarser depth for far samples, read at the centre of its texel.
-                float lod = SSILVB_DepthLod(dist);
-                suv = SSILVB_TexelCentre(suv, lod, prm.pixelSize);
-#if SSILVB_FETCH_ONLY
-                SSILVB_FetchOnly(fetched, suv, lod);
-#else
-                if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
-                {
-                    full = true;
-                    count.full += float(prm.steps - j - 1 + (side == 0 ? prm.steps : 0));
-                    break;
-                }
-#endif
-            }
-        }
-
+        SSILVB_MarchSlice(vis, gi, spec, count, fetched, s, px, prm, uv, noise.y, radiusPx, giRadiusPx);
         float sliceAO = SSILVB_VisibilityAO(vis, s);
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
         giSum += w * gi;
         wSum += w;
-
 #if SSILVB_FEATURES >= 1
-        // Directional ambient: 4 sub-regions, each lit from its centre direction by its unoccluded share.
-        float3 amb = 0.0, open = 0.0;
-        float specNorm = 0.0;
-        [unroll] for (int k = 0; k < 4; k++)
-        {
-            float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25);
-            float3 wk = cos(tk) * px.V + sin(tk) * s.ortho;
-            float3 Lk = SSILVB_AmbientRadiance(wk, P);
-            float unset = SSILVB_VisibilityUnset(vis, s, k);
-            amb += unset * Lk * 0.25;
-            open += Lk * 0.25;
-            specNorm += SSILVB_GGX(saturate(dot(N, normalize(px.V + wk))), alpha) * 0.25;
-        }
+        float3 amb, open;
+        float specNorm;
+        SSILVB_SliceAmbient(vis, s, px, alpha, amb, open, specNorm);
         ambSum += w * amb;
         openSum += w * open;
   #if SSILVB_FEATURES >= 3
@@ -232,7 +264,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     r.ambientOpen = openSum * rw;
   #endif
     r.specular = specSum * rw;
-    float n = max(float(prm.slices * prm.steps * 2), 1.0);
+    float n = max(float(prm.slices * (prm.steps + prm.farSteps) * 2), 1.0);
     r.debug = float4(count.rejected / n, count.occlusionOnly / n, count.contributing / n,
                      count.occupancy / max(float(prm.slices), 1.0));
     r.skips = float4(0.0, 0.0, count.full / n, count.off / n);

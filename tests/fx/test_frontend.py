@@ -11,7 +11,7 @@ import pytest
 from harness import fx
 from harness.errors import FxError
 from harness.fx import hlsl
-from harness.run import DEFAULT_EFFECT
+from harness.run import DEFAULT_EFFECT, INCLUDE_DIRS
 
 GOOD_TAIL = """
 texture T { Width = 8; Height = 8; Format = R32F; };
@@ -45,6 +45,28 @@ def test_ssilvb_declarations_come_from_the_fx():
     for u in eff.uniforms.values():
         if u.source is None:
             assert {"ui_label", "ui_tooltip", "ui_category"} <= set(u.annotations), u.name
+
+
+def test_the_effect_declares_its_results():
+    """Where each result lives comes from the effect's `output` annotations: the harness hard-codes no texture
+    or channel of SSILVB's, and the baselines and the fetch-only twin declare what they make."""
+    def declared(path=DEFAULT_EFFECT, **defs):
+        return fx.load_effect(path, {**fx.reshade_macros(64, 32), **defs}, INCLUDE_DIRS).outputs()
+    assert declared() == {"indirect": ("SSILVB_DenoisedTex", [0, 1, 2]), "ao": ("SSILVB_DenoisedTex", [3]),
+                          "noisy_indirect": ("SSILVB_SlicesTex", [0, 1, 2]), "noisy_ao": ("SSILVB_SlicesTex", [3])}
+    assert set(declared(SSILVB_DEBUG="1")) >= {"ao", "sky_pixels", "nonew_samples", "offscreen_samples"}
+    gtao = DEFAULT_EFFECT.parent / "baselines" / "GTAO.fx"
+    assert set(declared(gtao)) == {"ao", "noisy_ao"}  # no indirect light
+    assert declared(SSILVB_FETCH_ONLY="1") == {}  # no image
+    views = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(64, 32)).views()
+    assert views == {"ambient_share": ("SSILVB_DebugView", 9), "albedo": ("SSILVB_DebugView", 10)}
+
+
+def test_a_bad_output_annotation_is_an_error(tmp_path):
+    src = GOOD_TAIL.replace("texture T {", 'texture T < output = "ao:x"; > {')
+    eff = load(src + "technique X { pass P { VertexShader = VS; PixelShader = VS; } }", tmp_path)
+    with pytest.raises(FxError, match=r"e.fx:\d+: output annotation item 'ao:x' is not name:channels"):
+        eff.outputs()
 
 
 def test_every_module_is_valid_spirv():

@@ -63,3 +63,35 @@ def test_out_of_range_and_unknown_uniforms_are_errors(gpu):
         run_effect(cap, EFFECT, device=gpu, uniforms={"Nope": "1"})
     with pytest.raises(PresetError, match="not an item index"):
         run_effect(cap, EFFECT, device=gpu, uniforms={"Mode": "2"})
+
+
+SOURCE_FX = """
+texture ImageTex < source = "pattern.exr"; > { Width = 32; Height = 16; Format = RGBA16F; };
+sampler sImageTex { Texture = ImageTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+void VS(in uint id : SV_VertexID, out float4 position : SV_Position, out float2 uv : TEXCOORD0)
+{
+    uv = float2(id == 2 ? 2.0 : 0.0, id == 1 ? 2.0 : 0.0);
+    position = float4(uv * float2(2.0, -2.0) + float2(-1.0, 1.0), 0.0, 1.0);
+}
+float4 PS(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target { return tex2D(sImageTex, uv); }
+technique Image { pass Show { VertexShader = VS; PixelShader = PS; } }
+"""
+
+
+def test_source_textures_hold_their_image(gpu, tmp_path):
+    """`source = "file"` textures are loaded from the effect's folder with OpenImageIO (R, G, B in that order,
+    alpha 1 where the file has none); a missing file or one of another size is an error naming the texture."""
+    from harness.errors import HarnessError
+    from harness.io import write_image
+    fx = tmp_path / "image.fx"
+    fx.write_text(SOURCE_FX)
+    pattern = np.random.default_rng(2).random((H, W, 3)).astype(np.float32)
+    write_image(tmp_path / "pattern.exr", pattern, "half")
+    out = run_effect(capture(), fx, device=gpu, repeat=1, warmup=0).outputs["final"]
+    assert np.allclose(out[..., :3], pattern, atol=1e-3) and np.allclose(out[..., 3], 1.0)
+    write_image(tmp_path / "pattern.exr", pattern[:8], "half")
+    with pytest.raises(HarnessError, match=r"image.fx:2.*pattern.exr is 32x8, the texture 32x16"):
+        run_effect(capture(), fx, device=gpu, repeat=1, warmup=0)
+    (tmp_path / "pattern.exr").unlink()
+    with pytest.raises(HarnessError, match=r"source 'pattern.exr' not found"):
+        run_effect(capture(), fx, device=gpu, repeat=1, warmup=0)

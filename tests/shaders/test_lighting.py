@@ -112,21 +112,28 @@ def test_indirect_light_is_normalised(gpu):
     """Where every occluder presents radiance L and faces the pixel, each occluded share of the cosine-weighted
     hemisphere brings exactly its share of L: indirect = L (1 - AO) per pixel, before denoising, and a fully
     lit hemisphere gives L (normalised irradiance E / pi), not 2/pi L: the sectors have equal cosine-weighted
-    measure."""
+    measure. With an indirect radius beyond the AO radius the same holds against the occlusion within the
+    indirect radius (the directional ambient's unoccluded share, constant source): what the accurate composite
+    takes from the ambient light in a direction is exactly what it gives back there."""
     L = 0.5
     cap, hit = uniform_capture("groove", L)
-    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
-                     uniforms={"SSILVB_Quality": "2", "SSILVB_Thickness": "10"})
-    s = res.outputs["SSILVB_SlicesTex"][2:-2, 2:-2]  # the outermost pixels see too little to hold it
-    surface = np.isfinite(hit.z)[2:-2, 2:-2]
-    gi, ao = s[..., 0][surface], s[..., 3][surface]
-    err = np.abs(gi - L * (1 - ao))
-    assert err.max() < 2e-3
-    assert (1 - ao).max() > 0.3  # the groove does occlude: the test is not vacuous
-    # Against the ray-cast reference: the bounce from the groove's walls is L times the occluded fraction.
-    ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
-    denoised = res.outputs["SSILVB_DenoisedTex"][..., 0][ys, xs]
-    assert np.abs(denoised - L * (1 - ref)).mean() < 0.035 * L / 0.5
+    surface = np.isfinite(hit.z)[2:-2, 2:-2]  # the outermost pixels see too little to hold it
+    for radius in ("0.05", "4"):  # at most the AO radius: no far steps; the default beyond it
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
+                         uniforms={"SSILVB_Quality": "2", "SSILVB_Thickness": "10", "SSILVB_IndirectRadius": radius})
+        s = res.outputs["SSILVB_SlicesTex"][2:-2, 2:-2]
+        vis = res.outputs["SSILVB_SlicesAmbientTex"][2:-2, 2:-2, 0] if radius == "4" else s[..., 3]
+        gi, open_ = s[..., 0][surface], vis[surface]
+        err = np.abs(gi - L * (1 - open_))
+        assert err.max() < 2e-3, f"indirect radius {radius}: {err.max():.4f}"
+        assert (1 - open_).max() > 0.3  # the groove does occlude: the test is not vacuous
+        if radius == "0.05":
+            # Against the ray-cast reference: the bounce from the groove's walls is L times the occluded fraction.
+            ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
+            denoised = res.outputs["SSILVB_DenoisedTex"][..., 0][ys, xs]
+            assert np.abs(denoised - L * (1 - ref)).mean() < 0.035 * L / 0.5
+        else:  # the wider radius finds more of the groove: more light than within the AO radius
+            assert (1 - open_).mean() > (1 - s[..., 3][surface]).mean() + 0.01
 
 
 def test_energy_bound(gpu):
