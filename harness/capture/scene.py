@@ -1,6 +1,7 @@
 """Scene descriptions: planes, boxes and spheres with albedo and emission, a sun, point lights, an ambient term
-(optionally darkened by the game's own AO), a sky, a camera and a depth convention. They live in captures/scenes/*.json (untrusted data, checked field by field); the
-analytic ray caster (synth.py) and the Mitsuba renderer (render.py) both read them."""
+(optionally darkened by the game's own AO), a sky, a camera and a depth convention. They live in
+captures/scenes/*.json (untrusted data, checked field by field); the analytic ray caster (synth.py) and the
+Mitsuba renderer (render.py) both read them."""
 from __future__ import annotations
 
 import math
