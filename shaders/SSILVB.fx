@@ -248,7 +248,7 @@ uniform int SSILVB_DebugView <
 
 // The quality presets: the one table the UI, presets/ and the bench share.
 // (slices, steps per side within the AO radius, far steps per side out to the indirect radius).
-static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8, 4), int3(4, 12, 6) };
+static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8, 4), int3(4, 12, 4) };
 
 // =============================================================================================================
 // 3. Textures and samplers
@@ -290,6 +290,8 @@ texture SSILVB_LevelsTex { Width = 64; Height = 32; Format = RGBA16F; MipLevels 
 texture SSILVB_LevelsCdf0Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
 texture SSILVB_LevelsCdf1Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
 texture SSILVB_LevelsCdf2Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture SSILVB_LevelsFineTex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture SSILVB_LevelsFine1Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
 #if SSILVB_DEBUG
 // Sample classes (rejected, occlusion only, contributing, mask occupancy) and what each skip skipped (sky
 // pixel, tiny-radius pixel, samples after a full mask, samples off screen), for the debug views and the bench.
@@ -312,6 +314,8 @@ sampler sSSILVB_LevelsTex { Texture = SSILVB_LevelsTex; MagFilter = POINT; MinFi
 sampler sSSILVB_LevelsCdf0Tex { Texture = SSILVB_LevelsCdf0Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_LevelsCdf1Tex { Texture = SSILVB_LevelsCdf1Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_LevelsCdf2Tex { Texture = SSILVB_LevelsCdf2Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsFineTex { Texture = SSILVB_LevelsFineTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsFine1Tex { Texture = SSILVB_LevelsFine1Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_DEBUG
 sampler sSSILVB_SlicesDebugTex { Texture = SSILVB_SlicesDebugTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #endif
@@ -406,6 +410,14 @@ float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 }
 #endif
 
+// The frame colour (linear, sanitised) and whether it is sky, at the tap (x, y) of 4 x 4 of a Levels texel.
+float3 SSILVB_LevelsTapColor(float2 texel, int x, int y, out bool sky)
+{
+    float2 tuv = (floor(texel) + (float2(x, y) + 0.5) * 0.25) / float2(64.0, 32.0);
+    sky = SSILVB_IsSky(SSILVB_FetchViewZ(tuv, 0.0), SSILVB_NearPlane);
+    return SSILVB_ToLinear(SSILVB_Sanitize(tex2Dlod(sSSILVB_ColorTex, float4(tuv, 0.0, 0.0)).rgb));
+}
+
 // Levels: statistics of the frame for the accurate composite (SSILVB/Composite.fxh), 4 x 4 taps per texel.
 void PS_Levels(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 levels : SV_Target0,
                out float4 cdf0 : SV_Target1, out float4 cdf1 : SV_Target2, out float4 cdf2 : SV_Target3)
@@ -414,11 +426,29 @@ void PS_Levels(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 leve
     [unroll] for (int y = 0; y < 4; y++)
     [unroll] for (int x = 0; x < 4; x++)
     {
-        float2 tuv = (floor(vpos.xy) + (float2(x, y) + 0.5) * 0.25) / float2(64.0, 32.0);
-        float3 c = SSILVB_ToLinear(SSILVB_Sanitize(tex2Dlod(sSSILVB_ColorTex, float4(tuv, 0.0, 0.0)).rgb));
-        SSILVB_LevelsTap(c, SSILVB_IsSky(SSILVB_FetchViewZ(tuv, 0.0), SSILVB_NearPlane), levels, cdf0, cdf1, cdf2);
+        bool sky;
+        float3 c = SSILVB_LevelsTapColor(vpos.xy, x, y, sky);
+        SSILVB_LevelsTap(c, sky, levels, cdf0, cdf1, cdf2);
     }
     levels /= 16.0; cdf0 /= 16.0; cdf1 /= 16.0; cdf2 /= 16.0;
+}
+
+// LevelsFine: the octave of the darkest surfaces' percentile, in eighths (SSILVB/Composite.fxh).
+void PS_LevelsFine(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 fine0 : SV_Target0,
+                   out float4 fine1 : SV_Target1)
+{
+    int octave = SSILVB_DarkOctave(tex2Dlod(sSSILVB_LevelsTex, float4(0.5, 0.5, 0.0, 6.0)),
+        tex2Dlod(sSSILVB_LevelsCdf0Tex, float4(0.5, 0.5, 0.0, 6.0)), tex2Dlod(sSSILVB_LevelsCdf1Tex, float4(0.5, 0.5, 0.0, 6.0)),
+        tex2Dlod(sSSILVB_LevelsCdf2Tex, float4(0.5, 0.5, 0.0, 6.0)));
+    fine0 = 0.0; fine1 = 0.0;
+    [unroll] for (int y = 0; y < 4; y++)
+    [unroll] for (int x = 0; x < 4; x++)
+    {
+        bool sky;
+        float3 c = SSILVB_LevelsTapColor(vpos.xy, x, y, sky);
+        SSILVB_LevelsFineTap(c, sky, octave, fine0, fine1);
+    }
+    fine0 /= 16.0; fine1 /= 16.0;
 }
 
 // Slices: noisy AO, directional ambient, indirect light (and specular) at slice resolution.
@@ -553,7 +583,8 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     // The ambient levels of this frame (the same for every pixel: the Levels pass's top mip).
     float2 level = SSILVB_AmbientLevels(tex2Dlod(sSSILVB_LevelsTex, float4(0.5, 0.5, 0.0, 6.0)),
         tex2Dlod(sSSILVB_LevelsCdf0Tex, float4(0.5, 0.5, 0.0, 6.0)), tex2Dlod(sSSILVB_LevelsCdf1Tex, float4(0.5, 0.5, 0.0, 6.0)),
-        tex2Dlod(sSSILVB_LevelsCdf2Tex, float4(0.5, 0.5, 0.0, 6.0)), SSILVB_Albedo, SSILVB_AmbientLevelSource);
+        tex2Dlod(sSSILVB_LevelsCdf2Tex, float4(0.5, 0.5, 0.0, 6.0)), tex2Dlod(sSSILVB_LevelsFineTex, float4(0.5, 0.5, 0.0, 6.0)),
+        tex2Dlod(sSSILVB_LevelsFine1Tex, float4(0.5, 0.5, 0.0, 6.0)), SSILVB_Albedo, SSILVB_AmbientLevelSource);
     if (SSILVB_AmbientLevelSource == 3)
         level = SSILVB_AmbientLevel;
     float3 share = SSILVB_AmbientShare(lin, level.x);
@@ -599,6 +630,8 @@ technique SSILVB_TECHNIQUE <
     pass Levels    { VertexShader = SSILVB_VS; PixelShader = PS_Levels;
                      RenderTarget0 = SSILVB_LevelsTex; RenderTarget1 = SSILVB_LevelsCdf0Tex;
                      RenderTarget2 = SSILVB_LevelsCdf1Tex; RenderTarget3 = SSILVB_LevelsCdf2Tex; }
+    pass LevelsFine { VertexShader = SSILVB_VS; PixelShader = PS_LevelsFine;
+                      RenderTarget0 = SSILVB_LevelsFineTex; RenderTarget1 = SSILVB_LevelsFine1Tex; }
     pass Slices
     {
         VertexShader = SSILVB_VS; PixelShader = PS_Slices;

@@ -31,7 +31,8 @@
 static const float3 SSILVB_LUMA = float3(0.2126, 0.7152, 0.0722); // Rec. 709
 
 // The frame statistics (the Levels pass) are fractions of a 64 x 32 grid of 4 x 4 taps that fall below a
-// ladder of luminance thresholds 2^-11 ... 2^1, one per factor of 2.
+// ladder of luminance thresholds 2^-11 ... 2^1, one per factor of 2; the LevelsFine pass then divides the octave
+// that holds the darkest surfaces' percentile into eighths, so that it is read to a ninth of its value.
 static const int SSILVB_LEVELS = 13;
 static const float SSILVB_LEVEL_LOG2_MIN = -11.0;
 // The percentile of surface luminance taken as the darkest surfaces' level, and the sky fraction below which
@@ -62,28 +63,60 @@ void SSILVB_LevelsTap(float3 linearColor, bool sky, inout float4 levels, inout f
     cdf2 += l < t * 256.0 ? 1.0 : 0.0;
 }
 
-// The two ambient levels of the frame from its statistics (means over the frame, the top mip): x, the ambient
-// level of the ambient share (min of the sky's and the darkest surfaces'); y, the one albedo is judged against
-// (the sky's; the darkest surfaces' where there is no sky). `albedo` is the typical albedo. `reading` 0 takes
-// both readings, 1 the sky's alone, 2 the darkest surfaces' alone (each falls back on the other where the
-// frame has no sky).
-float2 SSILVB_AmbientLevels(float4 levels, float4 cdf0, float4 cdf1, float4 cdf2, float albedo, int reading)
+// The octave of the ladder that holds the darkest surfaces' percentile, from the coarse statistics (the top
+// mip): 0 when it lies at or below the first threshold (the darkest surfaces are black), i in 1..12 when it lies
+// between thresholds i - 1 and i, 13 when above the last.
+int SSILVB_DarkOctave(float4 levels, float4 cdf0, float4 cdf1, float4 cdf2)
 {
     float surface = max(levels.z, 1e-6);
     float f[13] = { levels.w, cdf0.x, cdf0.y, cdf0.z, cdf0.w, cdf1.x, cdf1.y, cdf1.z, cdf1.w,
                     cdf2.x, cdf2.y, cdf2.z, cdf2.w };
-    // The percentile, interpolated in log2 luminance between the thresholds that bracket it; at or below the
-    // first threshold the darkest surfaces are black.
-    bool found = f[0] / surface >= SSILVB_DARK_PERCENTILE;
-    float dark = found ? 0.0 : exp2(SSILVB_LEVEL_LOG2_MIN + float(SSILVB_LEVELS - 1));
-    [unroll] for (int i = 1; i < SSILVB_LEVELS; i++)
+    int octave = SSILVB_LEVELS;
+    [unroll] for (int i = SSILVB_LEVELS - 1; i >= 0; i--)
+        octave = f[i] / surface >= SSILVB_DARK_PERCENTILE ? i : octave;
+    return octave;
+}
+
+// What the LevelsFine pass writes for one tap: which of the eight fine thresholds of the percentile's octave
+// (an eighth of an octave apart, the last one the octave's top) it is below.
+void SSILVB_LevelsFineTap(float3 linearColor, bool sky, int octave, inout float4 fine0, inout float4 fine1)
+{
+    if (sky || octave < 1 || octave >= SSILVB_LEVELS)
+        return;
+    float l = SSILVB_Luminance(linearColor);
+    float4 k = float4(1.0, 2.0, 3.0, 4.0);
+    float4 t = exp2(SSILVB_LEVEL_LOG2_MIN + float(octave - 1) + k * 0.125);
+    fine0 += l < t ? 1.0 : 0.0;
+    fine1 += l < t * 1.41421356 ? 1.0 : 0.0; // k = 5..8: half an octave above
+}
+
+// The two ambient levels of the frame from its statistics (means over the frame, the top mips): x, the ambient
+// level of the ambient share (min of the sky's and the darkest surfaces'); y, the one albedo is judged against
+// (the sky's; the darkest surfaces' where there is no sky). `albedo` is the typical albedo. `reading` 0 takes
+// both readings, 1 the sky's alone, 2 the darkest surfaces' alone (each falls back on the other where the
+// frame has no sky). The darkest surfaces' level is the percentile interpolated in log2 luminance between the
+// fine thresholds (an eighth of an octave apart) that bracket it.
+float2 SSILVB_AmbientLevels(float4 levels, float4 cdf0, float4 cdf1, float4 cdf2, float4 fine0, float4 fine1,
+                            float albedo, int reading)
+{
+    float surface = max(levels.z, 1e-6);
+    int octave = SSILVB_DarkOctave(levels, cdf0, cdf1, cdf2);
+    float dark = octave == 0 ? 0.0 : exp2(SSILVB_LEVEL_LOG2_MIN + float(SSILVB_LEVELS - 1));
+    if (octave >= 1 && octave < SSILVB_LEVELS)
     {
-        float lo = f[i - 1] / surface, hi = f[i] / surface;
-        if (!found && hi >= SSILVB_DARK_PERCENTILE)
+        float coarse[13] = { levels.w, cdf0.x, cdf0.y, cdf0.z, cdf0.w, cdf1.x, cdf1.y, cdf1.z, cdf1.w,
+                             cdf2.x, cdf2.y, cdf2.z, cdf2.w };
+        float f[9] = { coarse[octave - 1], fine0.x, fine0.y, fine0.z, fine0.w, fine1.x, fine1.y, fine1.z, fine1.w };
+        bool found = false;
+        [unroll] for (int k = 1; k < 9; k++)
         {
-            float t = saturate((SSILVB_DARK_PERCENTILE - lo) / max(hi - lo, 1e-6));
-            dark = exp2(SSILVB_LEVEL_LOG2_MIN + float(i - 1) + t);
-            found = true;
+            float lo = f[k - 1] / surface, hi = f[k] / surface;
+            if (!found && hi >= SSILVB_DARK_PERCENTILE)
+            {
+                float u = saturate((SSILVB_DARK_PERCENTILE - lo) / max(hi - lo, 1e-6));
+                dark = exp2(SSILVB_LEVEL_LOG2_MIN + float(octave - 1) + (float(k - 1) + u) * 0.125);
+                found = true;
+            }
         }
     }
     if (levels.x < SSILVB_MIN_SKY || reading == 2)

@@ -64,8 +64,8 @@ def _luminance(c):
 
 def test_the_ambient_level_is_read_from_the_darkest_surfaces(gpu):
     """A frame with no sky whose surfaces are grey at luminance 0.5 except 2 % of its pixels at 0.05 (the
-    ambient-lit ones): the ambient level is the darkest surfaces' 0.5 % percentile, which lies between the
-    ladder's thresholds 2^-5 and 2^-4 around 0.05 (interpolated in log luminance: 0.037 here), so the dark pixels
+    ambient-lit ones): the ambient level is the darkest surfaces' 0.5 % percentile, found in the octave 2^-5 to
+    2^-4 and then within its eighth around 0.05 (2^-5 2^(5/8) = 0.048 to 2^-5 2^(6/8) = 0.053), so the dark pixels
     are (nearly) all ambient share and the bright ones a tenth of it."""
     from conftest import synthetic_capture
     cap, hit = synthetic_capture("plane-facing", 128, 72, 60.0, "reversed")
@@ -77,7 +77,7 @@ def test_the_ambient_level_is_read_from_the_darkest_surfaces(gpu):
     cap.colour = to_srgb(lin)
     share = _luminance(_view(gpu, cap, 9))
     level = share[~dark].mean()  # share = C min(1, a / lum C): a itself at the bright pixels
-    assert 2 ** -5 <= level <= 2 ** -4, level
+    assert 2 ** (-5 + 5 / 8) - 1e-4 <= level <= 2 ** (-5 + 6 / 8) + 1e-4, level
     assert np.allclose(share[dark], min(level, 0.05), rtol=0.01)
     # A fixed ambient level overrides the frame's: level 0.2 makes the bright pixels 40 % ambient.
     fixed = _luminance(_view(gpu, cap, 9, SSILVB_AmbientLevelSource="3", SSILVB_AmbientLevel="0.2"))
