@@ -572,8 +572,34 @@ def parse(pre: Preprocessed, path: str) -> Effect:
             _rewrite_image_intrinsic(p, t, eff, edits)
         prev = t
     _check_references(eff)
+    _check_unreachable(p)
     eff.code = _apply(pre.text, edits)
     return eff
+
+
+_JUMPS = {"return", "break", "continue", "discard"}
+
+
+def _check_unreachable(p: _Parser) -> None:
+    """ReShade's compiler rejects any statement after a `return`, `break`, `continue` or `discard` in the same
+    block ("unreachable code"); glslang accepts it, so without this check an effect that compiles here fails in
+    every ReShade. A jump is a statement of its block when it follows `{`, `;`, `}` or a `case` label's `:`; the
+    next token after its `;` must then close the block or start another `case`."""
+    toks = p.toks
+    for i, t in enumerate(toks):
+        if t.kind != "id" or t.text not in _JUMPS or i == 0 or toks[i - 1].text not in ("{", ";", "}", ":"):
+            continue
+        depth, j = 0, i + 1
+        while j < len(toks) and not (depth == 0 and toks[j].text == ";"):
+            if toks[j].text in ("(", "[", "{"):
+                depth += 1
+            elif toks[j].text in (")", "]", "}"):
+                depth -= 1
+            j += 1
+        nxt = toks[j + 1] if j + 1 < len(toks) else None
+        if nxt is not None and nxt.text not in ("}", "case", "default"):
+            raise FxError(f"unreachable code after '{t.text}' (ReShade's compiler rejects statements after "
+                          "return, break, continue or discard in the same block)", p.where(nxt))
 
 
 def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> None:

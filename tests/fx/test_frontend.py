@@ -204,3 +204,32 @@ def test_an_unchanged_effect_is_reused_in_process(tmp_path, monkeypatch):
     inc.write_text(inc.read_text() + "\n// edited\n")
     third = run.compile_effect(src / "SSILVB.fx", definitions=defs)
     assert len(calls) == 3 and third.effect is not first.effect
+
+
+@pytest.mark.parametrize("body, bad", [
+    ("return 1.0; float x = 2.0;", True),
+    ("for (int i = 0; i < 2; i++) { continue; v += 1.0; }", True),
+    ("for (int i = 0; i < 2; i++) { break; v += 1.0; }", True),
+    ("if (v > 0.5) { discard; v = 0.0; }", True),
+    ("if (v > 0.5) return 0.0; v *= 2.0;", False),  # a conditional jump: what follows is reachable
+    ("for (int i = 0; i < 2; i++) { if (v > 1.0) break; v += 1.0; }", False),
+    ("{ v += 1.0; }", False),  # the block ends with the template's return
+], ids=["return", "continue", "break", "discard", "if-return", "if-break", "last"])
+def test_unreachable_code_is_an_error_as_in_reshade(tmp_path, body, bad):
+    """ReShade's compiler rejects statements after return, break, continue or discard in the same block; the
+    front end rejects them too (glslang would not), naming the file and the line of the unreachable code."""
+    src = GOOD_TAIL + "float PS(float4 vpos : SV_Position) : SV_Target\n{\n    float v = vpos.x;\n    " + body + \
+        "\n    return v;\n}\ntechnique X { pass P { VertexShader = VS; PixelShader = PS; } }\n"
+    if bad:
+        with pytest.raises(FxError, match=r"e.fx:\d+: unreachable code after"):
+            load(src, tmp_path)
+    else:
+        load(src, tmp_path)
+
+
+def test_every_bench_configuration_compiles_under_reshade_rules():
+    from harness.bench.configs import builtin
+    from harness.run import INCLUDE_DIRS
+    for c in builtin().values():
+        for debug in ("0", "1"):
+            fx.load_effect(c.effect, {**fx.reshade_macros(64, 36), **c.defines, "SSILVB_DEBUG": debug}, INCLUDE_DIRS)
