@@ -196,38 +196,64 @@ def _f(v, digits: int = 4) -> str:
     return "-" if v is None else f"{v:.{digits}f}"
 
 
+def _front(xs: np.ndarray, ys: np.ndarray) -> list[int]:
+    """Indices of the points no other point beats in both time and error, by time."""
+    front, best = [], np.inf
+    for i in np.argsort(xs):
+        if ys[i] < best:
+            front.append(int(i))
+            best = ys[i]
+    return front
+
+
+def _scatter(ax, names, xs, ys, base, ylabel: str) -> None:
+    """One panel: the configurations, the Pareto front, and a label on each point not crowded by a labelled one."""
+    ax.scatter(xs[~base], ys[~base], c="tab:blue", label="SSILVB")
+    ax.scatter(xs[base], ys[base], c="tab:red", marker="s", label="baselines (GTAO, HBIL)")
+    front = _front(xs, ys)
+    ax.plot(xs[front], ys[front], "k--", lw=1, label="Pareto front")
+    span = np.array([np.ptp(xs) or 1.0, np.ptp(ys) or 1.0])
+    placed = []
+    for i in sorted(range(len(names)), key=lambda i: (i not in front, not base[i], i)):
+        at = np.array([xs[i], ys[i]]) / span
+        if all(np.abs(at - q).max() > 0.035 for q in placed):
+            ax.annotate(names[i], (xs[i], ys[i]), fontsize=7, xytext=(3, 3), textcoords="offset points")
+            placed.append(at)
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+
+
 def pareto_plot(records: list[dict], path, title: str = "") -> None:
-    """Time against AO error, one point per configuration (means over captures), Pareto front drawn."""
+    """Time against error, one point per configuration (means over captures), Pareto fronts drawn: the AO
+    buffer's error, and, where the run includes the untouched frame (`off`), the final frame's FLIP over its."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    pts = {}
+    rows = {}
     for r in records:
-        if r["error"]["ao_mae"] is None or "-noskip-" in r["config"]:
+        if r["error"]["ao_mae"] is None and r["error"]["final_flip"] is None or "-noskip-" in r["config"]:
             continue  # twins make no image; skips switched off are measurements, not choices
-        pts.setdefault(r["config"], []).append((r["total_ms"], r["error"]["ao_mae"], r["technique"]))
-    names = list(pts)
-    xs = np.array([np.mean([p[0] for p in pts[n]]) for n in names])
-    ys = np.array([np.mean([p[1] for p in pts[n]]) for n in names])
-    base = np.array([pts[n][0][2] != "SSILVB" for n in names])
-    fig, ax = plt.subplots(figsize=(8, 5), dpi=110)
-    ax.scatter(xs[~base], ys[~base], c="tab:blue", label="SSILVB")
-    ax.scatter(xs[base], ys[base], c="tab:red", marker="s", label="baselines (GTAO, HBIL)")
-    for n, x, y in zip(names, xs, ys, strict=True):
-        ax.annotate(n, (x, y), fontsize=7, xytext=(3, 3), textcoords="offset points")
-    order = np.argsort(xs)
-    front, best = [], np.inf
-    for i in order:
-        if ys[i] < best:
-            front.append(i)
-            best = ys[i]
-    ax.plot(xs[front], ys[front], "k--", lw=1, label="Pareto front")
-    dev = records[0]["device"] if records else ""
-    ax.set_xlabel(f"total GPU time per frame, ms (median; {dev})")
-    ax.set_ylabel("AO mean absolute error (mean over captures)")
-    ax.set_title(title or "Run time against error")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
+        rows.setdefault(r["config"], []).append(r)
+    names = list(rows)
+    xs = np.array([np.mean([r["total_ms"] for r in rows[n]]) for n in names])
+    base = np.array([rows[n][0]["technique"] != "SSILVB" for n in names])
+    ao = [n for n in names if all(r["error"]["ao_mae"] is not None for r in rows[n])]
+    ratio = {n: _off_ratio(records, rows[n]) for n in names if n != "off"}
+    flip = [n for n in names if ratio.get(n) is not None]
+    panels = [p for p in (("ao", ao), ("flip", flip)) if p[1]]
+    fig, axes = plt.subplots(1, len(panels), figsize=(7 * len(panels), 5), dpi=110, squeeze=False)
+    for ax, (kind, keep) in zip(axes[0], panels, strict=True):
+        idx = [names.index(n) for n in keep]
+        if kind == "ao":
+            ys = np.array([np.mean([r["error"]["ao_mae"] for r in rows[n]]) for n in keep])
+            _scatter(ax, keep, xs[idx], ys, base[idx], "AO mean absolute error (mean over captures)")
+        else:
+            ys = np.array([ratio[n] for n in keep])
+            _scatter(ax, keep, xs[idx], ys, base[idx], "final frame's FLIP / the untouched frame's (below 1: closer)")
+            ax.axhline(1.0, color="grey", lw=1)
+        ax.set_xlabel(f"total GPU time per frame, ms (median; {records[0]['device']})")
+    axes[0][0].legend(fontsize=8)
+    fig.suptitle(title or "Run time against error")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
