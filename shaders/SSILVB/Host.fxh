@@ -8,10 +8,11 @@
   #error "SSILVB needs integer operations: Direct3D 10 or newer, OpenGL or Vulkan. Direct3D 9 is not supported."
 #endif
 
-// ReShade 5+ defines BUFFER_COLOR_BIT_DEPTH; vkBasalt's compiler (a mid-2020 copy of ReShade's) does not,
-// and also lacks countbits/firstbitlow. Define SSILVB_HOST_MODERN=0 to force the shims on a modern host.
+// countbits arrived in ReShade 5.0. BUFFER_COLOR_BIT_DEPTH alone does not tell: ReShade 4.4-4.9 define it
+// too, and vkBasalt's compiler (a mid-2020 copy of ReShade's) lacks both. Define SSILVB_HOST_MODERN=0 to force
+// the shims on a modern host.
 #ifndef SSILVB_HOST_MODERN
-  #if defined(BUFFER_COLOR_BIT_DEPTH)
+  #if defined(BUFFER_COLOR_BIT_DEPTH) && defined(__RESHADE__) && (__RESHADE__ >= 50000)
     #define SSILVB_HOST_MODERN 1
   #else
     #define SSILVB_HOST_MODERN 0
