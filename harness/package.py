@@ -38,13 +38,14 @@ vkBasalt (Linux, Vulkan games)
       reshadeIncludePath = /path/to/Shaders
       depthCapture = on
       SSILVB_FovY = 70
-  vkBasalt cannot pass preprocessor definitions: change the #define defaults at the top of SSILVB.fx
+  vkBasalt cannot pass preprocessor definitions: change the #define defaults in SSILVB/Settings.fxh
   (and RESHADE_DEPTH_* in SSILVB/Depth.fxh) instead. Uniforms are set by name as above.
 
 Direct3D 9 games are not supported: the bitmask needs integer operations.
 
 Tested with the SSILVB harness (glslang, Vulkan) and vkBasalt 0.3.2.8; written for ReShade 5 and 6 and
-GShade, which are expected to work. Licence: MIT (LICENSE.txt).
+GShade, which are expected to work, and for ReShade 4.4-4.9 (which take vkBasalt's code path). SDR, scRGB,
+HDR10 (PQ) and HLG back buffers are supported. Licence: MIT (LICENSE.txt).
 """
 
 
