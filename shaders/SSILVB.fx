@@ -256,10 +256,10 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
 // `output = "name:channels ..."` is not a ReShade annotation either: it tells the harness which texture and
 // channels hold each result (AO, indirect light, the skip counters), so it needs no list of SSILVB's textures.
 // (The slice pass's own output, before the denoiser, as noisy_*.)
-#if SSILVB_FETCH_ONLY
+#if _SSILVB_FETCH_ONLY
   #define _SSILVB_RESULTS "" // the fetch-only twin makes no image
   #define _SSILVB_NOISY_RESULTS ""
-#elif SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY != 1
+#elif SSILVB_FEATURES >= 2 && _SSILVB_VISIBILITY != 1
   #define _SSILVB_RESULTS "indirect:rgb ao:a"
   #define _SSILVB_NOISY_RESULTS "noisy_indirect:rgb noisy_ao:a"
 #else
@@ -464,7 +464,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
     float z = SSILVB_FetchViewZ(uv, 0.0);
     SSILVB_Lighting L = SSILVB_Unoccluded();
     bool sky = SSILVB_IsSky(z, SSILVB_NearPlane);
-#if SSILVB_SKIP_SKY
+#if _SSILVB_SKIP_SKY
     if (!sky)
 #endif
     {
@@ -495,7 +495,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
 #if SSILVB_DEBUG
     debug = L.debug;
     skips = L.skips;
-  #if SSILVB_SKIP_SKY
+  #if _SSILVB_SKIP_SKY
     skips.x = sky ? 1.0 : 0.0;
   #endif
 #endif
@@ -617,7 +617,7 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 // 6. Technique
 // =============================================================================================================
 
-technique SSILVB_TECHNIQUE <
+technique _SSILVB_TECHNIQUE <
     ui_label = "SSILVB";
     ui_tooltip = "Screen-space indirect lighting with a visibility bitmask (Therrien, Levesque, Gilet 2023).";
 >

@@ -77,7 +77,7 @@ def _estimates(cap: Capture, cfg: Config, dev: Device, res, cache: dict) -> dict
 
 def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
     """Fractions skipped by each skip path, from the counters the effect declares when compiled with
-    SSILVB_DEBUG 1 (none for a fetch-only twin, which declares no results)."""
+    SSILVB_DEBUG 1 (a fetch-only twin skips only the sky: its other counters stay 0)."""
     res = run_effect(cap, cfg.effect, cfg.preset, {**cfg.defines, "SSILVB_DEBUG": "1"}, cfg.uniforms, dev,
                      repeat=1, warmup=0)
     return {k: float(res.result(k).mean()) for k in SKIP_KEYS if res.result(k) is not None}

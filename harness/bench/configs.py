@@ -64,9 +64,9 @@ _FAMILIES = [
     ("ao-<q>", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0"}, {}, "AO only, against gtao-<q>"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
-    ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"SSILVB_FETCH_ONLY": "1"}, {},
+    ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},
      "the slice pass's fetch-only twin: its memory floor (roofline)"),
-    ("ao-<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "SSILVB_FETCH_ONLY": "1"}, {},
+    ("ao-<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_FETCH_ONLY": "1"}, {},
      "the AO-only slice pass's fetch-only twin"),
     ("<q>-indirect-ao-radius", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_IndirectRadius": "0.05"},
      "indirect light gathered within the AO radius only (no far steps)"),
@@ -82,14 +82,14 @@ _FAMILIES = [
      "the ambient level read from the darkest surfaces alone"),
     ("<q>-albedo-0.4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Albedo": "0.4"}, "typical albedo 0.4 (default 0.5)"),
     ("<q>-albedo-0.6", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Albedo": "0.6"}, "typical albedo 0.6 (default 0.5)"),
-    ("<q>-thickness-constant", ("medium",), DEFAULT_EFFECT, {"SSILVB_THICKNESS_MODEL": "0"}, {},
+    ("<q>-thickness-constant", ("medium",), DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "0"}, {},
      "the paper's constant thickness"),
     ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},
      "samples joined by the thickness test alone"),
     ("<q>-continuity-4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "4"}, "a steeper continuity slope"),
 ]
-_SKIPS = {"sky": "SSILVB_SKIP_SKY", "fullmask": "SSILVB_SKIP_FULLMASK", "nonew": "SSILVB_SKIP_NONEW",
-          "tiny": "SSILVB_SKIP_TINY"}
+_SKIPS = {"sky": "_SSILVB_SKIP_SKY", "fullmask": "_SSILVB_SKIP_FULLMASK", "nonew": "_SSILVB_SKIP_NONEW",
+          "tiny": "_SSILVB_SKIP_TINY"}
 for _skip, _macro in _SKIPS.items():
     _FAMILIES.append((f"<q>-noskip-{_skip}", ("medium",), DEFAULT_EFFECT, {_macro: "0"}, {},
                       f"the {_skip} skip switched off, to measure what it saves"))

@@ -213,8 +213,8 @@ def full_cases() -> list[Case]:
                 cases.append(Case(f"q{q}-f{features}-h{half}", *s, defines={"SSILVB_FEATURES": str(features),
                                                                               "SSILVB_HALF_RES": str(half)},
                                   uniforms={"SSILVB_Quality": str(q)}))
-    for variant in ({"SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
-                    {"SSILVB_VISIBILITY": "1"}, {"SSILVB_VISIBILITY": "2"}):
+    for variant in ({"_SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
+                    {"_SSILVB_VISIBILITY": "1"}, {"_SSILVB_VISIBILITY": "2"}):
         name = "-".join(f"{k[7:].lower()}{v}" for k, v in variant.items())
         cases.append(Case(f"variant-{name}-special", *s, depth="special", colour="special", defines=variant))
     for w, h in ((1, 1), (1, 64), (64, 1), (2, 2), (3, 3), (7, 5), (33, 17), (127, 65)):

@@ -12,8 +12,8 @@
 // then the cosine-weighted visibility, and a fully lit slice of radiance L gives exactly L: no separate N.w
 // term, no 2/pi hidden in an intensity constant. (Sectors uniform in angle with an explicit cosine, the
 // paper's choice, gave a mean AO error of 0.0346 against 0.0298 at commit 2c84ce5, and were retired.)
-#ifndef SSILVB_BITMASK_FXH
-#define SSILVB_BITMASK_FXH
+#ifndef _SSILVB_BITMASK_FXH
+#define _SSILVB_BITMASK_FXH
 
 #include "Settings.fxh"
 #include "Host.fxh"
@@ -96,7 +96,7 @@ void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
                           SSILVB_Params prm, out float light)
 {
-#if SSILVB_THICKNESS_MODEL == 0
+#if _SSILVB_THICKNESS_MODEL == 0
     float thickness = prm.thickness;
 #else
     // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big objects.
@@ -154,4 +154,4 @@ float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
     return 1.0 - float(SSILVB_CountBits(v.mask & (0xFFu << uint(8 * k)))) / 8.0;
 }
 
-#endif // SSILVB_BITMASK_FXH
+#endif // _SSILVB_BITMASK_FXH

@@ -3,8 +3,8 @@
 // 4 HLG (ITU-R BT.2100 hybrid log-gamma, BT.2020 primaries). vkBasalt defines nothing: its back buffers are SDR.
 // The effect works in linear BT.709 light on scRGB's scale (1.0 = 80 cd/m2) whatever the back buffer holds, so
 // its luminance weights and its thresholds mean the same thing in every colour space.
-#ifndef SSILVB_COLOR_FXH
-#define SSILVB_COLOR_FXH
+#ifndef _SSILVB_COLOR_FXH
+#define _SSILVB_COLOR_FXH
 
 #if defined(BUFFER_COLOR_SPACE)
   #define SSILVB_COLOR_SPACE BUFFER_COLOR_SPACE
@@ -104,4 +104,4 @@ float3 SSILVB_FromLinear(float3 c)
 #endif
 }
 
-#endif // SSILVB_COLOR_FXH
+#endif // _SSILVB_COLOR_FXH

@@ -25,8 +25,8 @@
 //   chromaticity. Black pixels (no light at all) take the typical albedo.
 // "Classic" is the multiply of popular AO effects: C x AO + C x indirect (the frame's colour for the albedo,
 // and the occlusion of direct light too).
-#ifndef SSILVB_COMPOSITE_FXH
-#define SSILVB_COMPOSITE_FXH
+#ifndef _SSILVB_COMPOSITE_FXH
+#define _SSILVB_COMPOSITE_FXH
 
 static const float3 SSILVB_LUMA = float3(0.2126, 0.7152, 0.0722); // Rec. 709
 
@@ -154,4 +154,4 @@ float3 SSILVB_CompositeClassic(float3 C, float3 visibility, float3 indirect, flo
     return C * lerp(1.0, visibility, occlusionStrength) + indirectStrength * C * indirect;
 }
 
-#endif // SSILVB_COMPOSITE_FXH
+#endif // _SSILVB_COMPOSITE_FXH

@@ -6,8 +6,8 @@
 //
 // View space here: x right, y up, z forward (distance along the view axis, > 0 in front of the camera),
 // in the unit of SSILVB_NearPlane (metres when that is set to the game's near plane in metres).
-#ifndef SSILVB_DEPTH_FXH
-#define SSILVB_DEPTH_FXH
+#ifndef _SSILVB_DEPTH_FXH
+#define _SSILVB_DEPTH_FXH
 
 #ifndef RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN
   #define RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN 0
@@ -126,4 +126,4 @@ float3 SSILVB_ViewPosition(float2 uv, float z, float2 tanHalfFov)
     return float3((uv.x * 2.0 - 1.0) * tanHalfFov.x, (1.0 - uv.y * 2.0) * tanHalfFov.y, 1.0) * z;
 }
 
-#endif // SSILVB_DEPTH_FXH
+#endif // _SSILVB_DEPTH_FXH

@@ -1,16 +1,16 @@
 // SSILVB/Horizons.fxh: two horizon angles per slice, the visibility representation of the baselines, with the
 // interface of SSILVB/Bitmask.fxh, so that the bench compares the representation and nothing else:
-//   SSILVB_VISIBILITY 1  GTAO (Jimenez, Wu, Pesce, Jarabo, "Practical Realtime Strategies for Accurate
+//   _SSILVB_VISIBILITY 1  GTAO (Jimenez, Wu, Pesce, Jarabo, "Practical Realtime Strategies for Accurate
 //                        Indirect Occlusion", 2016): everything below a horizon is occluded, no light;
-//   SSILVB_VISIBILITY 2  HBIL (B. Mayaux, "Horizon-Based Indirect Lighting", 2018): a sample that raises the
+//   _SSILVB_VISIBILITY 2  HBIL (B. Mayaux, "Horizon-Based Indirect Lighting", 2018): a sample that raises the
 //                        horizon lights the arc between the previous horizon and its own.
-#ifndef SSILVB_HORIZONS_FXH
-#define SSILVB_HORIZONS_FXH
+#ifndef _SSILVB_HORIZONS_FXH
+#define _SSILVB_HORIZONS_FXH
 
 #include "Settings.fxh"
 #include "Sampling.fxh"
 
-#if SSILVB_VISIBILITY == 2
+#if _SSILVB_VISIBILITY == 2
   #define SSILVB_VISIBILITY_LIGHTS 1
 #else
   #define SSILVB_VISIBILITY_LIGHTS 0
@@ -48,7 +48,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     light = 0.0;
     if (raises)
     {
-#if SSILVB_VISIBILITY == 2
+#if _SSILVB_VISIBILITY == 2
         light = abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tC)) / max(s.mass, 1e-6);
 #endif
         if (smp.side > 0.0) v.hPos = tC; else v.hNeg = tC;
@@ -78,4 +78,4 @@ float SSILVB_VisibilityUnset(SSILVB_Visibility v, SSILVB_Slice s, int k)
     return saturate((min(u1, (k + 1) * 0.25) - max(u0, k * 0.25)) * 4.0);
 }
 
-#endif // SSILVB_HORIZONS_FXH
+#endif // _SSILVB_HORIZONS_FXH

@@ -1,7 +1,7 @@
 // SSILVB/Host.fxh: the only place where hosts differ (ReShade 5/6, GShade, vkBasalt's 2020 FX compiler,
 // and the SSILVB harness, which presents itself as ReShade 6 on Vulkan).
-#ifndef SSILVB_HOST_FXH
-#define SSILVB_HOST_FXH
+#ifndef _SSILVB_HOST_FXH
+#define _SSILVB_HOST_FXH
 
 // Direct3D 9 (shader model 3) has no integer operations, and a visibility bitmask is made of them.
 #if defined(__RENDERER__) && (__RENDERER__ < 0xa000)
@@ -9,20 +9,20 @@
 #endif
 
 // countbits arrived in ReShade 5.0. BUFFER_COLOR_BIT_DEPTH alone does not tell: ReShade 4.4-4.9 define it
-// too, and vkBasalt's compiler (a mid-2020 copy of ReShade's) lacks both. Define SSILVB_HOST_MODERN=0 to force
+// too, and vkBasalt's compiler (a mid-2020 copy of ReShade's) lacks both. Define _SSILVB_HOST_MODERN=0 to force
 // the shims on a modern host.
-#ifndef SSILVB_HOST_MODERN
+#ifndef _SSILVB_HOST_MODERN
   #if defined(BUFFER_COLOR_BIT_DEPTH) && defined(__RESHADE__) && (__RESHADE__ >= 50000)
-    #define SSILVB_HOST_MODERN 1
+    #define _SSILVB_HOST_MODERN 1
   #else
-    #define SSILVB_HOST_MODERN 0
+    #define _SSILVB_HOST_MODERN 0
   #endif
 #endif
 
 // Number of set bits of a 32-bit mask.
 uint SSILVB_CountBits(uint v)
 {
-#if SSILVB_HOST_MODERN
+#if _SSILVB_HOST_MODERN
     return countbits(v);
 #else
     // Parallel bit count ("Bit Twiddling Hacks", S. E. Anderson, graphics.stanford.edu/~seander/bithacks.html).
@@ -32,4 +32,4 @@ uint SSILVB_CountBits(uint v)
 #endif
 }
 
-#endif // SSILVB_HOST_FXH
+#endif // _SSILVB_HOST_FXH

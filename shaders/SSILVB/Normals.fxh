@@ -4,8 +4,8 @@
 // the side whose two taps extrapolate best to the centre pixel (Yuwen Wu, "Accurate Normal Reconstruction
 // from Depth Buffer", atyuwen.github.io/posts/normal-reconstruction, 2022). The extrapolation is done on
 // 1/z, which is affine in screen space on a plane, so planes at any angle choose a side with zero error.
-#ifndef SSILVB_NORMALS_FXH
-#define SSILVB_NORMALS_FXH
+#ifndef _SSILVB_NORMALS_FXH
+#define _SSILVB_NORMALS_FXH
 
 // Relative 1/z extrapolation error above which a side is taken to cross a depth edge.
 static const float SSILVB_NORMAL_EDGE_ERROR = 0.002;
@@ -55,4 +55,4 @@ float3 SSILVB_NormalFromTaps(float3 c, float3 l1, float3 l2, float3 r1, float3 r
     return dot(n, toEye) < 0.0 ? -n : n;
 }
 
-#endif // SSILVB_NORMALS_FXH
+#endif // _SSILVB_NORMALS_FXH

@@ -1,10 +1,10 @@
-// SSILVB/Roofline.fxh: the slice pass's fetch-only twin (SSILVB_FETCH_ONLY 1), for the bench's roofline: the
+// SSILVB/Roofline.fxh: the slice pass's fetch-only twin (_SSILVB_FETCH_ONLY 1), for the bench's roofline: the
 // depth fetches of SSILVB/Slices.fxh's march (and, with indirect light, a normal and a colour fetch for every
 // sample: an upper bound), none of its math. Not an image: its sum only keeps the fetches alive.
 //
 // Uses the includer's accessors SSILVB_FetchViewZ, SSILVB_FetchNormal and SSILVB_FetchRadiance.
-#ifndef SSILVB_ROOFLINE_FXH
-#define SSILVB_ROOFLINE_FXH
+#ifndef _SSILVB_ROOFLINE_FXH
+#define _SSILVB_ROOFLINE_FXH
 
 #include "Settings.fxh"
 
@@ -16,4 +16,4 @@ void SSILVB_FetchOnly(inout float fetched, float2 suv, float lod)
 #endif
 }
 
-#endif // SSILVB_ROOFLINE_FXH
+#endif // _SSILVB_ROOFLINE_FXH

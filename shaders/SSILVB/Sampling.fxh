@@ -4,8 +4,8 @@
 //
 // The slice's cosine-weighted measure (SSILVB_Arc, SSILVB_CosineCDF, SSILVB_CosineAngle) lives here too:
 // the bitmask's sectors and the horizons' AO both integrate it.
-#ifndef SSILVB_SAMPLING_FXH
-#define SSILVB_SAMPLING_FXH
+#ifndef _SSILVB_SAMPLING_FXH
+#define _SSILVB_SAMPLING_FXH
 
 #include "Settings.fxh"
 
@@ -195,4 +195,4 @@ float2 SSILVB_TexelCentre(float2 uv, float lod, float2 pixelSize)
     return (floor(uv * mipSize) + 0.5) / mipSize;
 }
 
-#endif // SSILVB_SAMPLING_FXH
+#endif // _SSILVB_SAMPLING_FXH

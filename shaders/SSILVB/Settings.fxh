@@ -1,5 +1,6 @@
 // SSILVB/Settings.fxh: every compile-time setting of SSILVB, with its default, in one place. ReShade lists
-// the user-facing ones under "Preprocessor definitions"; the others exist for the harness's measurements.
+// the user-facing ones under "Preprocessor definitions"; the others (named _SSILVB_*) exist for the harness's
+// measurements.
 // Every SSILVB header includes this one first, so a header never relies on what its includer defined.
 //
 // SSILVB_VERSION numbers the effect and its headers together: SSILVB.fx refuses headers of another release.
@@ -8,8 +9,8 @@
 //   1  first release (each header carried its own version).
 //   2  one settings header; the slice pass split into a shared march and one header per visibility
 //      representation; the settled variants (sector distribution, rounding, back face, connection) retired.
-#ifndef SSILVB_SETTINGS_FXH
-#define SSILVB_SETTINGS_FXH
+#ifndef _SSILVB_SETTINGS_FXH
+#define _SSILVB_SETTINGS_FXH
 #define SSILVB_VERSION 2
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
@@ -34,38 +35,41 @@
 #endif
 
 // ---- For measurement (the bench's configurations; leave at their defaults in a game) -------------------------
+// Their names start with an underscore, as do the headers' include guards: ReShade's overlay lists every macro an
+// effect tests before defining it, except such names, so a user sees only the four settings above
+// (tests/fx/test_overlay.py checks the list). The harness sets them with -D like any other.
 
 // 0 visibility bitmask (this effect) | 1 GTAO horizons | 2 HBIL horizons: shaders/baselines/ set it, so that
 // the baselines differ from SSILVB in the visibility representation and nothing else.
-#ifndef SSILVB_VISIBILITY
-  #define SSILVB_VISIBILITY 0
+#ifndef _SSILVB_VISIBILITY
+  #define _SSILVB_VISIBILITY 0
 #endif
 // The technique's name (the baselines give theirs).
-#ifndef SSILVB_TECHNIQUE
-  #define SSILVB_TECHNIQUE SSILVB
+#ifndef _SSILVB_TECHNIQUE
+  #define _SSILVB_TECHNIQUE SSILVB
 #endif
 // Thickness of a depth sample: 1 grows with distance, max(Thickness, 0.1 z) (default) | 0 constant (the paper).
-#ifndef SSILVB_THICKNESS_MODEL
-  #define SSILVB_THICKNESS_MODEL 1
+#ifndef _SSILVB_THICKNESS_MODEL
+  #define _SSILVB_THICKNESS_MODEL 1
 #endif
 // The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
 // fetches of samples that set no new sector; pixels whose radius covers no other pixel.
-#ifndef SSILVB_SKIP_SKY
-  #define SSILVB_SKIP_SKY 1
+#ifndef _SSILVB_SKIP_SKY
+  #define _SSILVB_SKIP_SKY 1
 #endif
-#ifndef SSILVB_SKIP_FULLMASK
-  #define SSILVB_SKIP_FULLMASK 1
+#ifndef _SSILVB_SKIP_FULLMASK
+  #define _SSILVB_SKIP_FULLMASK 1
 #endif
-#ifndef SSILVB_SKIP_NONEW
-  #define SSILVB_SKIP_NONEW 1
+#ifndef _SSILVB_SKIP_NONEW
+  #define _SSILVB_SKIP_NONEW 1
 #endif
-#ifndef SSILVB_SKIP_TINY
-  #define SSILVB_SKIP_TINY 1
+#ifndef _SSILVB_SKIP_TINY
+  #define _SSILVB_SKIP_TINY 1
 #endif
 // 1: the slice pass's fetch-only twin (SSILVB/Roofline.fxh): the same fetches, none of the math. The bench's
 // memory floor, not an image.
-#ifndef SSILVB_FETCH_ONLY
-  #define SSILVB_FETCH_ONLY 0
+#ifndef _SSILVB_FETCH_ONLY
+  #define _SSILVB_FETCH_ONLY 0
 #endif
 
-#endif // SSILVB_SETTINGS_FXH
+#endif // _SSILVB_SETTINGS_FXH

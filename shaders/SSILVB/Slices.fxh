@@ -6,7 +6,7 @@
 //
 // The march is shared; what a sample occludes is the visibility representation's, one header each with the
 // same interface (SSILVB_Visibility*): SSILVB/Bitmask.fxh (this effect) or SSILVB/Horizons.fxh (the GTAO and
-// HBIL baselines), chosen by SSILVB_VISIBILITY. To change the march, edit SSILVB_MarchSlice (where samples
+// HBIL baselines), chosen by _SSILVB_VISIBILITY. To change the march, edit SSILVB_MarchSlice (where samples
 // go) and SSILVB_Gather (what one sample does); to change what a sample occludes, edit the representation.
 //
 // The including file provides the accessors (FidelityFX style: the core never touches resources):
@@ -18,13 +18,13 @@
 // Slices are weighted by |projected normal| * M (their share of the cosine-weighted hemisphere), so that
 // AO = 1 under open sky and a fully lit hemisphere of radiance L gives indirect light L (normalised
 // irradiance E / pi), for every representation.
-#ifndef SSILVB_SLICES_FXH
-#define SSILVB_SLICES_FXH
+#ifndef _SSILVB_SLICES_FXH
+#define _SSILVB_SLICES_FXH
 
 #include "Settings.fxh"
 #include "Depth.fxh"
 #include "Sampling.fxh"
-#if SSILVB_VISIBILITY == 0
+#if _SSILVB_VISIBILITY == 0
   #include "Bitmask.fxh"
 #else
   #include "Horizons.fxh"
@@ -109,7 +109,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     float light;
     bool fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
 #if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
-  #if SSILVB_SKIP_NONEW
+  #if _SSILVB_SKIP_NONEW
     if (fresh) // nothing newly occluded: no light can arrive through it, skip the fetches and the math
   #endif
     {
@@ -125,7 +125,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     }
 #endif
     count.rejected += fresh ? 0.0 : 1.0;
-#if SSILVB_SKIP_FULLMASK
+#if _SSILVB_SKIP_FULLMASK
     return SSILVB_VisibilityFull(vis); // no later sample can change anything
 #else
     return false;
@@ -157,7 +157,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             // Coarser depth for far samples, read at the centre of its texel.
             float lod = SSILVB_DepthLod(dist);
             suv = SSILVB_TexelCentre(suv, lod, prm.pixelSize);
-#if SSILVB_FETCH_ONLY
+#if _SSILVB_FETCH_ONLY
             SSILVB_FetchOnly(fetched, suv, lod);
 #else
             if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
@@ -212,7 +212,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     }
     float radiusPx = prm.radius * prm.focalPx / P.z;
     float giRadiusPx = prm.giRadius * prm.focalPx / P.z;
-#if SSILVB_SKIP_TINY
+#if _SSILVB_SKIP_TINY
     if (giRadiusPx < 1.0) // the search radius covers no other pixel: nothing can occlude
     {
         r.skips.y = 1.0;
@@ -253,7 +253,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
 #endif
     }
 
-#if SSILVB_FETCH_ONLY
+#if _SSILVB_FETCH_ONLY
     r.ao = frac(fetched); // keeps the fetches alive
 #else
     float rw = wSum > 0.0 ? 1.0 / wSum : 0.0;
@@ -272,4 +272,4 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     return r;
 }
 
-#endif // SSILVB_SLICES_FXH
+#endif // _SSILVB_SLICES_FXH

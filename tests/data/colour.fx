@@ -1,5 +1,5 @@
 // The effect's colour and host headers on their own: the back buffer decoded to linear light (Decoded), encoded
-// back to the back buffer, and what the headers decided (Macros: SSILVB_HOST_MODERN, SSILVB_COLOR_SPACE).
+// back to the back buffer, and what the headers decided (Macros: _SSILVB_HOST_MODERN, SSILVB_COLOR_SPACE).
 #include "SSILVB/Host.fxh"
 #include "SSILVB/Color.fxh"
 
@@ -27,7 +27,7 @@ float4 PS_Encode(float4 vpos : SV_Position, float2 uv : TEXCOORD) : SV_Target
 
 float4 PS_Macros(float4 vpos : SV_Position, float2 uv : TEXCOORD) : SV_Target
 {
-    return float4(SSILVB_HOST_MODERN, SSILVB_COLOR_SPACE, SSILVB_CountBits(0xF0F0u), 0.0);
+    return float4(_SSILVB_HOST_MODERN, SSILVB_COLOR_SPACE, SSILVB_CountBits(0xF0F0u), 0.0);
 }
 
 technique Colour

@@ -57,7 +57,7 @@ def test_the_effect_declares_its_results():
     assert set(declared(SSILVB_DEBUG="1")) >= {"ao", "sky_pixels", "nonew_samples", "offscreen_samples"}
     gtao = DEFAULT_EFFECT.parent / "baselines" / "GTAO.fx"
     assert set(declared(gtao)) == {"ao", "noisy_ao"}  # no indirect light
-    assert declared(SSILVB_FETCH_ONLY="1") == {}  # no image
+    assert declared(_SSILVB_FETCH_ONLY="1") == {}  # no image
     views = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(64, 32)).views()
     assert views == {"ambient_share": ("SSILVB_DebugView", 9), "albedo": ("SSILVB_DebugView", 10)}
 

@@ -112,7 +112,7 @@ def test_modern_host_path_is_rejected_by_vkbasalt(xvfb, tmp_path):
     and the log check must see it."""
     display, fbfile = xvfb
     wrapper = tmp_path / "forced_modern.fx"
-    wrapper.write_text('#define SSILVB_HOST_MODERN 1\n#include "SSILVB.fx"\n')
+    wrapper.write_text('#define _SSILVB_HOST_MODERN 1\n#include "SSILVB.fx"\n')
     log, _ = run_vkbasalt(display, fbfile, tmp_path, wrapper, seconds=20)
     errors = compile_errors(log)
     assert errors and any("countbits" in e for e in errors), log[-2000:]

@@ -33,7 +33,7 @@ def ao_of(res):
 
 
 @pytest.mark.parametrize("effect, defines", [
-    (SSILVB, {}), (SSILVB, {"SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_DEPTH_MIPS": "1"}),
+    (SSILVB, {}), (SSILVB, {"_SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_DEPTH_MIPS": "1"}),
     (GTAO, {}), (HBIL, {}),
 ], ids=["default", "thickness-constant", "mips-1", "gtao", "hbil"])
 def test_open_planes_are_unoccluded(gpu, effect, defines):
@@ -154,8 +154,8 @@ def test_energy_bound(gpu):
 
 
 @pytest.mark.parametrize("skip, tolerance", [
-    ("SSILVB_SKIP_NONEW", 0.0), ("SSILVB_SKIP_FULLMASK", 0.0), ("SSILVB_SKIP_SKY", 0.0),
-    ("SSILVB_SKIP_TINY", 1e-3),
+    ("_SSILVB_SKIP_NONEW", 0.0), ("_SSILVB_SKIP_FULLMASK", 0.0), ("_SSILVB_SKIP_SKY", 0.0),
+    ("_SSILVB_SKIP_TINY", 1e-3),
 ])
 def test_skips_do_not_change_the_image(gpu, skip, tolerance):
     """Each skip on versus off: identical outputs (or within the stated tolerance)."""

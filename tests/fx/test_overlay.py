@@ -1,0 +1,48 @@
+"""ReShade's overlay lists only the user-facing settings: the macros SSILVB tests before defining them, as
+ReShade's preprocessor collects them (harness/fx/overlay.py), are exactly the settings README's Options table
+gives without a leading underscore, for the effect and both baselines, on ReShade 5+ and vkBasalt's macros."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from harness.fx.overlay import listed_definitions
+from harness.fx.preprocess import reshade_macros
+
+REPO = Path(__file__).resolve().parents[2]
+SHADERS = REPO / "shaders"
+
+
+def documented() -> set[str]:
+    text = (REPO / "README.md").read_text()
+    table = text[text.index("### Options"):text.index("### What it skips")]
+    return {n for row in table.splitlines() if row.startswith("| `")
+            for n in re.findall(r"`(\w+)`", row.split("|")[1])}
+
+
+@pytest.mark.parametrize("effect", ["SSILVB.fx", "baselines/GTAO.fx", "baselines/HBIL.fx"])
+@pytest.mark.parametrize("bit_depth", [8, None])
+def test_the_overlay_lists_only_user_settings(effect, bit_depth):
+    listed = listed_definitions(SHADERS / effect, [SHADERS], reshade_macros(1920, 1080, bit_depth))
+    user = {n for n in documented() if not n.startswith("_")}
+    assert user == {"SSILVB_FEATURES", "SSILVB_HALF_RES", "SSILVB_DEPTH_MIPS", "SSILVB_DEBUG"}
+    assert sorted(listed) == sorted(user)
+    assert all(n.startswith("_SSILVB_") for n in documented() - user)
+
+
+def test_the_reader_collects_as_reshade_does(tmp_path):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "Head.fxh").write_text(
+        "#ifndef HEAD_GUARD_FXH\n#define HEAD_GUARD_FXH\n#ifndef _HIDDEN_KNOB\n#define _HIDDEN_KNOB 1\n#endif\n"
+        "#endif\n")
+    (tmp_path / "a.fx").write_text(
+        '#define DEFINED_FIRST 1\n#if DEFINED_FIRST\n#endif\n#include "inc/Head.fxh"\n#include "inc/Head.fxh"\n'
+        "#ifdef SHORT\n#endif\n#if defined(LISTED_SETTING) && LISTED_SETTING > 2\n#endif\n"
+        "#if 0\n#ifndef INACTIVE_SETTING\n#endif\n#elif defined(ELIF_SETTING)\n#else\n#endif\n"
+        "#ifndef BUFFER_SOMETHING\n#endif\n#ifdef RESHADE_DEPTH_X\n#endif\n#ifdef MY_INCLUDE_PATH\n#endif\n")
+    got = listed_definitions(tmp_path / "a.fx", [], {"__RESHADE__": "60000"})
+    # The guard is tested before it is defined (the second include finds it defined); the underscore, short,
+    # BUFFER_, RESHADE_ and INCLUDE_ names are hidden; an inactive branch tests nothing.
+    assert got == ["HEAD_GUARD_FXH", "LISTED_SETTING", "ELIF_SETTING"]
