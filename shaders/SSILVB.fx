@@ -267,57 +267,64 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
   #define _SSILVB_NOISY_RESULTS "noisy_ao:a"
 #endif
 
+// ReShade shares textures of one name between all loaded effects, so each technique names its own (the
+// baselines loaded beside SSILVB would otherwise render into its textures): SSILVB_ViewDepthTex for SSILVB,
+// SSILVB_GTAO_ViewDepthTex for the GTAO baseline. The back buffer and depth are meant to be shared.
+#define _SSILVB_PASTE(a, b) a##b
+#define _SSILVB_NAMED(a, b) _SSILVB_PASTE(a, b)
+#define _SSILVB_TEX(name) _SSILVB_NAMED(_SSILVB_TECHNIQUE, name)
+
 texture SSILVB_ColorTex : COLOR;
 texture SSILVB_DepthTex : DEPTH;
 // View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes),
 // with mips for far samples.
-texture SSILVB_ViewDepthTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = SSILVB_DEPTH_MIPS; };
+texture _SSILVB_TEX(_ViewDepthTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = SSILVB_DEPTH_MIPS; };
 // View-space normal in xyz.
-texture SSILVB_NormalsTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+texture _SSILVB_TEX(_NormalsTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 #if SSILVB_FEATURES >= 1
 // The frame in linear light, with mips: light for indirect samples and the adaptive ambient source.
-texture SSILVB_RadianceTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_RadianceTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; MipLevels = 7; };
 #endif
 // Slice pass: indirect light (rgb) and AO (a); directional ambient occlusion ratio; specular; debug.
-texture SSILVB_SlicesTex < output = _SSILVB_NOISY_RESULTS; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
-texture SSILVB_SlicesAmbientTex { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
-texture SSILVB_DenoisedTex < output = _SSILVB_RESULTS; > { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
-texture SSILVB_DenoisedAmbientTex { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+texture _SSILVB_TEX(_SlicesTex) < output = _SSILVB_NOISY_RESULTS; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+texture _SSILVB_TEX(_SlicesAmbientTex) { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+texture _SSILVB_TEX(_DenoisedTex) < output = _SSILVB_RESULTS; > { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
+texture _SSILVB_TEX(_DenoisedAmbientTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 // Frame statistics for the accurate composite: over a 64 x 32 grid of 4 x 4 taps, the fractions of sky, of
 // surfaces and of surfaces below a ladder of luminance thresholds, and the sky's luminance; their top mip holds
 // the means over the frame (SSILVB/Composite.fxh).
-texture SSILVB_LevelsTex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
-texture SSILVB_LevelsCdf0Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
-texture SSILVB_LevelsCdf1Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
-texture SSILVB_LevelsCdf2Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
-texture SSILVB_LevelsFineTex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
-texture SSILVB_LevelsFine1Tex { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsTex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsCdf0Tex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsCdf1Tex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsCdf2Tex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsFineTex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
+texture _SSILVB_TEX(_LevelsFine1Tex) { Width = 64; Height = 32; Format = RGBA16F; MipLevels = 7; };
 #if SSILVB_DEBUG
 // Sample classes (rejected, occlusion only, contributing, mask occupancy) and what each skip skipped (sky
 // pixel, tiny-radius pixel, samples after a full mask, samples off screen), for the debug views and the bench.
-texture SSILVB_SlicesDebugTex < output = "nonew_samples:r"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
-texture SSILVB_SlicesSkipsTex < output = "sky_pixels:r tiny_radius_pixels:g fullmask_samples:b offscreen_samples:a"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+texture _SSILVB_TEX(_SlicesDebugTex) < output = "nonew_samples:r"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
+texture _SSILVB_TEX(_SlicesSkipsTex) < output = "sky_pixels:r tiny_radius_pixels:g fullmask_samples:b offscreen_samples:a"; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA8; };
 #endif
 
 sampler sSSILVB_ColorTex { Texture = SSILVB_ColorTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DepthTex { Texture = SSILVB_DepthTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_ViewDepthTex { Texture = SSILVB_ViewDepthTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_NormalsTex { Texture = SSILVB_NormalsTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_ViewDepthTex { Texture = _SSILVB_TEX(_ViewDepthTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_NormalsTex { Texture = _SSILVB_TEX(_NormalsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_FEATURES >= 1
-sampler sSSILVB_RadianceTex { Texture = SSILVB_RadianceTex; MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
+sampler sSSILVB_RadianceTex { Texture = _SSILVB_TEX(_RadianceTex); MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
 #endif
-sampler sSSILVB_SlicesTex { Texture = SSILVB_SlicesTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_SlicesAmbientTex { Texture = SSILVB_SlicesAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_DenoisedTex { Texture = SSILVB_DenoisedTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_DenoisedAmbientTex { Texture = SSILVB_DenoisedAmbientTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsTex { Texture = SSILVB_LevelsTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsCdf0Tex { Texture = SSILVB_LevelsCdf0Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsCdf1Tex { Texture = SSILVB_LevelsCdf1Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsCdf2Tex { Texture = SSILVB_LevelsCdf2Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsFineTex { Texture = SSILVB_LevelsFineTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
-sampler sSSILVB_LevelsFine1Tex { Texture = SSILVB_LevelsFine1Tex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_SlicesTex { Texture = _SSILVB_TEX(_SlicesTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_SlicesAmbientTex { Texture = _SSILVB_TEX(_SlicesAmbientTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_DenoisedTex { Texture = _SSILVB_TEX(_DenoisedTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_DenoisedAmbientTex { Texture = _SSILVB_TEX(_DenoisedAmbientTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsTex { Texture = _SSILVB_TEX(_LevelsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf0Tex { Texture = _SSILVB_TEX(_LevelsCdf0Tex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf1Tex { Texture = _SSILVB_TEX(_LevelsCdf1Tex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsCdf2Tex { Texture = _SSILVB_TEX(_LevelsCdf2Tex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsFineTex { Texture = _SSILVB_TEX(_LevelsFineTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_LevelsFine1Tex { Texture = _SSILVB_TEX(_LevelsFine1Tex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_DEBUG
-sampler sSSILVB_SlicesDebugTex { Texture = SSILVB_SlicesDebugTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_SlicesDebugTex { Texture = _SSILVB_TEX(_SlicesDebugTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #endif
 
 // =============================================================================================================
@@ -622,28 +629,28 @@ technique _SSILVB_TECHNIQUE <
     ui_tooltip = "Screen-space indirect lighting with a visibility bitmask (Therrien, Levesque, Gilet 2023).";
 >
 {
-    pass ViewDepth { VertexShader = SSILVB_VS; PixelShader = PS_ViewDepth; RenderTarget = SSILVB_ViewDepthTex; }
-    pass Normals   { VertexShader = SSILVB_VS; PixelShader = PS_Normals;   RenderTarget = SSILVB_NormalsTex; }
+    pass ViewDepth { VertexShader = SSILVB_VS; PixelShader = PS_ViewDepth; RenderTarget = _SSILVB_TEX(_ViewDepthTex); }
+    pass Normals   { VertexShader = SSILVB_VS; PixelShader = PS_Normals;   RenderTarget = _SSILVB_TEX(_NormalsTex); }
 #if SSILVB_FEATURES >= 1
-    pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = SSILVB_RadianceTex; }
+    pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = _SSILVB_TEX(_RadianceTex); }
 #endif
     pass Levels    { VertexShader = SSILVB_VS; PixelShader = PS_Levels;
-                     RenderTarget0 = SSILVB_LevelsTex; RenderTarget1 = SSILVB_LevelsCdf0Tex;
-                     RenderTarget2 = SSILVB_LevelsCdf1Tex; RenderTarget3 = SSILVB_LevelsCdf2Tex; }
+                     RenderTarget0 = _SSILVB_TEX(_LevelsTex); RenderTarget1 = _SSILVB_TEX(_LevelsCdf0Tex);
+                     RenderTarget2 = _SSILVB_TEX(_LevelsCdf1Tex); RenderTarget3 = _SSILVB_TEX(_LevelsCdf2Tex); }
     pass LevelsFine { VertexShader = SSILVB_VS; PixelShader = PS_LevelsFine;
-                      RenderTarget0 = SSILVB_LevelsFineTex; RenderTarget1 = SSILVB_LevelsFine1Tex; }
+                      RenderTarget0 = _SSILVB_TEX(_LevelsFineTex); RenderTarget1 = _SSILVB_TEX(_LevelsFine1Tex); }
     pass Slices
     {
         VertexShader = SSILVB_VS; PixelShader = PS_Slices;
-        RenderTarget0 = SSILVB_SlicesTex; RenderTarget1 = SSILVB_SlicesAmbientTex;
+        RenderTarget0 = _SSILVB_TEX(_SlicesTex); RenderTarget1 = _SSILVB_TEX(_SlicesAmbientTex);
 #if SSILVB_DEBUG
-        RenderTarget2 = SSILVB_SlicesDebugTex; RenderTarget3 = SSILVB_SlicesSkipsTex;
+        RenderTarget2 = _SSILVB_TEX(_SlicesDebugTex); RenderTarget3 = _SSILVB_TEX(_SlicesSkipsTex);
 #endif
     }
     pass Denoised
     {
         VertexShader = SSILVB_VS; PixelShader = PS_Denoised;
-        RenderTarget0 = SSILVB_DenoisedTex; RenderTarget1 = SSILVB_DenoisedAmbientTex;
+        RenderTarget0 = _SSILVB_TEX(_DenoisedTex); RenderTarget1 = _SSILVB_TEX(_DenoisedAmbientTex);
     }
     pass Output    { VertexShader = SSILVB_VS; PixelShader = PS_Output; }
 }

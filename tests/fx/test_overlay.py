@@ -46,3 +46,20 @@ def test_the_reader_collects_as_reshade_does(tmp_path):
     # The guard is tested before it is defined (the second include finds it defined); the underscore, short,
     # BUFFER_, RESHADE_ and INCLUDE_ names are hidden; an inactive branch tests nothing.
     assert got == ["HEAD_GUARD_FXH", "LISTED_SETTING", "ELIF_SETTING"]
+
+
+def test_each_technique_names_its_own_textures():
+    """ReShade shares same-named textures between loaded effects: SSILVB and its baselines share only the back
+    buffer and depth, whatever their settings."""
+    from harness.run import collect_definitions, compile_effect
+    names = {}
+    for effect in ["SSILVB.fx", "baselines/GTAO.fx", "baselines/HBIL.fx"]:
+        for half in ("0", "1"):
+            defs = collect_definitions(64, 32, None, {}, {"SSILVB_HALF_RES": half})
+            c = compile_effect(SHADERS / effect, 64, 32, defs)
+            shared = {n for n, t in c.effect.textures.items() if t.semantic}
+            assert shared == {"SSILVB_ColorTex", "SSILVB_DepthTex"}
+            names.setdefault(effect, set()).update(set(c.effect.textures) - shared)
+    a, b, c = names.values()
+    assert a and b and c and not (a & b or a & c or b & c)
+    assert all(n.startswith("SSILVB_GTAO_") for n in b) and all(n.startswith("SSILVB_HBIL_") for n in c)

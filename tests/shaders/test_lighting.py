@@ -29,7 +29,7 @@ def reference_ao(scene, hit, radius=1.5, step=3, min_z=0.0):
 
 
 def ao_of(res):
-    return res.outputs["SSILVB_DenoisedTex"][..., 3]
+    return res.result("ao")  # where the effect declares it: SSILVB_DenoisedTex.a, SSILVB_GTAO_DenoisedTex.a, ...
 
 
 @pytest.mark.parametrize("effect, defines", [
@@ -45,8 +45,8 @@ def test_open_planes_are_unoccluded(gpu, effect, defines):
         ao = ao_of(res)[2:-2, 2:-2]
         surface = np.isfinite(hit.z)[2:-2, 2:-2]
         assert ao[surface].min() >= 0.99, f"{scene}: AO {ao[surface].min():.4f}"
-        gi = res.outputs["SSILVB_DenoisedTex"][..., :3]
-        assert np.abs(gi).max() < 1e-3  # nothing on screen to bounce from
+        gi = res.result("indirect")  # None for GTAO, which computes none
+        assert gi is None or np.abs(gi).max() < 1e-3  # nothing on screen to bounce from
 
 
 def test_groove_matches_ray_cast_reference(gpu):
