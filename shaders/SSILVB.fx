@@ -48,12 +48,21 @@
 
 uniform float SSILVB_FovY <
     ui_type = "slider"; ui_min = 5.0; ui_max = 170.0; ui_step = 0.1; ui_units = " deg";
-    ui_label = "Vertical field of view";
-    ui_tooltip = "The game's vertical field of view. Wrong values bend reconstructed normals and\n"
-                 "stretch the sampling radius across the screen.";
+    ui_label = "Field of view";
+    ui_tooltip = "The game's field of view (vertical unless set otherwise below it). Wrong values bend\n"
+                 "reconstructed normals and stretch the sampling radius across the screen.";
     ui_category = "Camera";
     capture = "fov_y_degrees";
 > = 60.0;
+
+uniform int SSILVB_FovInput <
+    ui_type = "combo";
+    ui_items = "Vertical\0Horizontal, at this screen's aspect\0Horizontal at 4:3\0Horizontal at 16:9\0";
+    ui_label = "Field of view is";
+    ui_tooltip = "What the game's field-of-view setting measures. Most games show a horizontal FOV; Hor+ games\n"
+                 "(most modern ones) keep the vertical FOV of a reference aspect, often 4:3 or 16:9.";
+    ui_category = "Camera";
+> = 0;
 
 uniform float SSILVB_NearPlane <
     ui_type = "drag"; ui_min = 0.001; ui_max = 100.0; ui_step = 0.001; ui_units = " m";
@@ -63,6 +72,29 @@ uniform float SSILVB_NearPlane <
     ui_category = "Camera";
     capture = "near";
 > = 0.1;
+
+uniform float SSILVB_NearExclude <
+    ui_type = "drag"; ui_min = 0.0; ui_max = 10.0; ui_step = 0.01; ui_units = " m";
+    ui_label = "Leave nearer pixels untouched";
+    ui_tooltip = "Pixels nearer than this keep the game's look and cost nothing: a first-person weapon, or a\n"
+                 "HUD the game draws into depth. 0: none.";
+    ui_category = "Range";
+> = 0.0;
+
+uniform float SSILVB_FadeStart <
+    ui_type = "drag"; ui_min = 0.0; ui_max = 10000.0; ui_step = 1.0; ui_units = " m";
+    ui_label = "Fade out from";
+    ui_tooltip = "The effect fades out from this distance to the next, so far geometry and the horizon keep\n"
+                 "the game's look (and fog is not darkened).";
+    ui_category = "Range";
+> = 0.0;
+
+uniform float SSILVB_FadeEnd <
+    ui_type = "drag"; ui_min = 0.0; ui_max = 10000.0; ui_step = 1.0; ui_units = " m";
+    ui_label = "Fade out to";
+    ui_tooltip = "Beyond this distance the frame is left untouched, and those pixels cost nothing. 0: no fade.";
+    ui_category = "Range";
+> = 0.0;
 
 uniform int SSILVB_Quality <
     ui_type = "combo"; ui_items = "Low (1 x 4)\0Medium (2 x 6)\0High (3 x 8)\0Ultra (4 x 12)\0Custom\0";
@@ -361,7 +393,7 @@ float3 SSILVB_AmbientRadiance(float3 w, float3 P)
     float3 q = P + w * SSILVB_Radius;
     if (q.z < 0.05 * P.z)
         return gradient; // towards the camera, behind it: nothing on screen says what is there
-    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
+    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
     float2 ndc = q.xy / (q.z * tanHalfFov);
     return SSILVB_FetchRadiance(saturate(float2(ndc.x, -ndc.y) * 0.5 + 0.5), 5.0);
 }
@@ -398,7 +430,7 @@ float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 // Normals: view-space normals reconstructed from ViewDepth.
 float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
-    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
+    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
     int2 p = int2(vpos.xy);
     float3 c = SSILVB_PositionAt(p, tanHalfFov);
     float3 n = SSILVB_NormalFromTaps(c,
@@ -458,6 +490,17 @@ void PS_LevelsFine(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 
     fine0 /= 16.0; fine1 /= 16.0;
 }
 
+// How much of the effect a pixel at view depth z gets: none nearer than SSILVB_NearExclude, all out to
+// SSILVB_FadeStart, none from SSILVB_FadeEnd on (0: no fade). Pixels that get none are skipped like the sky.
+float SSILVB_Applied(float z)
+{
+    if (z < SSILVB_NearExclude)
+        return 0.0;
+    if (SSILVB_FadeEnd <= 0.0)
+        return 1.0;
+    return saturate((SSILVB_FadeEnd - z) / max(SSILVB_FadeEnd - SSILVB_FadeStart, 1e-6));
+}
+
 // Slices: noisy AO, directional ambient, indirect light (and specular) at slice resolution.
 void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float4 slices : SV_Target0,
                out float4 ambient : SV_Target1
@@ -472,7 +515,9 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
     SSILVB_Lighting L = SSILVB_Unoccluded();
     bool sky = SSILVB_IsSky(z, SSILVB_NearPlane);
 #if _SSILVB_SKIP_SKY
-    if (!sky)
+    if (!sky && SSILVB_Applied(z) > 0.0)
+#else
+    if (SSILVB_Applied(z) > 0.0)
 #endif
     {
         SSILVB_Params prm;
@@ -485,7 +530,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
         prm.thickness = SSILVB_Thickness;
         prm.continuity = SSILVB_Continuity;
         prm.power = SSILVB_StepPower;
-        prm.tanHalfFov = SSILVB_TanHalfFov(SSILVB_FovY);
+        prm.tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
         prm.focalPx = 0.5 * BUFFER_HEIGHT / prm.tanHalfFov.y;
         prm.pixelSize = SSILVB_PixelSize;
         prm.roughness = SSILVB_Roughness;
@@ -600,7 +645,8 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
         return float4(SSILVB_FromLinear(SSILVB_IsSky(z, SSILVB_NearPlane) ? 0.0 : share), 1.0);
     if (SSILVB_DebugView == 10)
         return float4(SSILVB_FromLinear(SSILVB_IsSky(z, SSILVB_NearPlane) ? 0.0 : albedo), 1.0);
-    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+    float applied = SSILVB_Applied(z);
+    if (SSILVB_IsSky(z, SSILVB_NearPlane) || applied <= 0.0)
         return color;
 #if SSILVB_FEATURES >= 2
     float3 indirect = lit.rgb;
@@ -617,6 +663,8 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 #if SSILVB_FEATURES >= 3
     outLin += SSILVB_SpecularStrength * amb.a;
 #endif
+    if (applied < 1.0)
+        outLin = lerp(lin, outLin, applied);
     return float4(SSILVB_FromLinear(outLin), color.a);
 }
 

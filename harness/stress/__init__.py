@@ -200,6 +200,12 @@ def full_cases() -> list[Case]:
         for depth in ("grazing", "noise", "checkerboard"):
             cases.append(Case(f"continuity{continuity}-{depth}", *s, depth=depth,
                               uniforms={"SSILVB_Continuity": continuity}))
+    for mode in ("1", "2", "3"):  # a horizontal field of view, at the extremes of the slider
+        for fov in ("5", "170"):
+            cases.append(Case(f"fovinput{mode}-fov{fov}", *s, uniforms={"SSILVB_FovInput": mode, "SSILVB_FovY": fov}))
+    for near, start, end in (("10", "0", "0"), ("0", "0", "0.001"), ("0", "5", "5"), ("0.5", "2", "1")):
+        cases.append(Case(f"range-near{near}-fade{start}-{end}", *s, depth="special", colour="special",
+                          uniforms={"SSILVB_NearExclude": near, "SSILVB_FadeStart": start, "SSILVB_FadeEnd": end}))
     for composite in ("0", "1"):
         for kind in ("zeros", "hdr", "special"):
             for level in ("frame", "0", "10"):
@@ -215,7 +221,7 @@ def full_cases() -> list[Case]:
                                   uniforms={"SSILVB_Quality": str(q)}))
     for variant in ({"_SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
                     {"_SSILVB_VISIBILITY": "1"}, {"_SSILVB_VISIBILITY": "2"}):
-        name = "-".join(f"{k[7:].lower()}{v}" for k, v in variant.items())
+        name = "-".join(f"{k.lstrip('_')[7:].lower()}{v}" for k, v in variant.items())
         cases.append(Case(f"variant-{name}-special", *s, depth="special", colour="special", defines=variant))
     for w, h in ((1, 1), (1, 64), (64, 1), (2, 2), (3, 3), (7, 5), (33, 17), (127, 65)):
         cases.append(Case(f"size-{w}x{h}-special", w, h, depth="special"))

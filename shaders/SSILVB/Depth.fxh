@@ -113,6 +113,16 @@ bool SSILVB_IsSky(float z, float nearPlane)
     return !(z < SSILVB_ViewZ(SSILVB_SKY_LINEAR_DEPTH, nearPlane));
 }
 
+// The vertical field of view, in degrees, from the one a game shows: 0 vertical; horizontal at 1 this screen's
+// aspect, 2 4:3, 3 16:9 (Hor+ games keep the vertical FOV of such a reference aspect): tan(v/2) = tan(h/2) / aspect.
+float SSILVB_VerticalFov(float fovDegrees, int input)
+{
+    if (input == 0)
+        return fovDegrees;
+    float aspect = input == 2 ? 4.0 / 3.0 : (input == 3 ? 16.0 / 9.0 : BUFFER_WIDTH * BUFFER_RCP_HEIGHT);
+    return degrees(2.0 * atan(tan(radians(fovDegrees) * 0.5) / aspect));
+}
+
 // tan(fov / 2) along x and y, from the vertical field of view in degrees and the aspect ratio.
 float2 SSILVB_TanHalfFov(float fovYDegrees)
 {
