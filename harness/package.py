@@ -1,7 +1,7 @@
 """`make package`: the zip users install, laid out as ReShade's installer and users expect.
 
     Shaders/SSILVB.fx, Shaders/SSILVB/*.fxh    the effect and its headers
-    Presets/*.ini                              quality presets and per-game templates
+    Presets/*.ini, Presets/README.md           quality presets and per-game templates, how they were made
     README.txt, LICENSE.txt
 """
 from __future__ import annotations
@@ -44,6 +44,29 @@ vkBasalt (Linux, Vulkan games)
   vkBasalt cannot pass preprocessor definitions: change the #define defaults in SSILVB/Settings.fxh
   (and RESHADE_DEPTH_* in SSILVB/Depth.fxh) instead. Uniforms are set by name as above.
 
+  Enable it per game with the environment variable ENABLE_VKBASALT=1 (for Steam: ENABLE_VKBASALT=1 %command%
+  in the launch options). vkBasalt reads vkBasalt.conf from $VKBASALT_CONFIG_FILE if set, else from the
+  working directory or ~/.config/vkBasalt/.
+
+Camera settings
+  Field of view: the game's own setting, with "Field of view is" set to what it measures. Unity cameras
+  take a vertical FOV (near plane 0.3 m by default); Unreal Engine takes a horizontal one (near plane 10 cm
+  by default). If a game does not say, try horizontal at the screen's aspect: with the wrong FOV, walls
+  and floors meeting at a right angle look bent in the Normals debug view.
+  Near plane and far plane: RESHADE_DEPTH_LINEARIZATION_FAR_PLANE is the game's far / near (for an infinite
+  far plane, use a very large value such as 10000000), and SSILVB's near plane the game's near plane in
+  metres; then radii and distances are in metres.
+  Depth: ReShade's DisplayDepth effect shows what ReShade's global depth settings make of the depth buffer.
+  With ReShade's Generic Depth add-on (the Add-ons tab), pick the buffer that matches the scene, try "copy
+  depth buffer before clear operations" if it is empty, and turn in-game MSAA off.
+
+Troubleshooting
+  - The whole screen darkens or nothing changes: the depth is wrong (see Depth above) or upside down
+    (RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN), or reversed (RESHADE_DEPTH_INPUT_IS_REVERSED).
+  - Halos around the weapon or the HUD: raise "Leave nearer pixels untouched".
+  - Far hills or fog darkened: set "Fade out from / to".
+  - Too slow: pick Presets/Low.ini or Medium.ini; half resolution is in SSILVB_HALF_RES.
+
 Direct3D 9 games are not supported: the bitmask needs integer operations.
 
 Tested with the SSILVB harness (glslang, Vulkan) and vkBasalt 0.3.2.8; written for ReShade 5 and 6 and
@@ -62,6 +85,7 @@ def build(out_dir: Path) -> Path:
     files = [(REPO / "shaders" / "SSILVB.fx", "Shaders/SSILVB.fx")]
     files += [(p, f"Shaders/SSILVB/{p.name}") for p in sorted((REPO / "shaders" / "SSILVB").glob("*.fxh"))]
     files += [(p, f"Presets/{p.name}") for p in sorted((REPO / "presets").glob("*.ini"))]
+    files += [(REPO / "presets" / "README.md", "Presets/README.md")]
 
     def write(tmp: str) -> None:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:

@@ -16,7 +16,7 @@ def test_package_layout_and_unpacked_effect(tmp_path, gpu):
     z = build(tmp_path / "dist")
     names = set(zipfile.ZipFile(z).namelist())
     assert {"Shaders/SSILVB.fx", "Shaders/SSILVB/Slices.fxh", "README.txt", "LICENSE.txt",
-            "Presets/Medium.ini"} <= names
+            "Presets/Medium.ini", "Presets/README.md"} <= names
     assert not any(n.startswith(("harness/", "tests/", "Shaders/baselines")) for n in names)
     root = tmp_path / "unpacked"
     zipfile.ZipFile(z).extractall(root)
@@ -32,3 +32,9 @@ def test_package_layout_and_unpacked_effect(tmp_path, gpu):
     readme = (root / "README.txt").read_text()
     for host in ("ReShade", "GShade", "vkBasalt"):
         assert host in readme
+    # The camera and range controls are named as the overlay labels them (their ui_label in SSILVB.fx).
+    for name in ("SSILVB_FovInput", "SSILVB_NearExclude", "SSILVB_FadeStart"):
+        label = c.effect.uniforms[name].annotations["ui_label"]
+        assert label in readme, label
+    for text in ("ENABLE_VKBASALT=1", "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE", "Troubleshooting"):
+        assert text in readme, text
