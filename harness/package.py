@@ -23,8 +23,10 @@ ReShade (Windows)
      Shaders/ there: SSILVB.fx and the SSILVB folder beside it).
   3. In the ReShade overlay, enable SSILVB. Under Camera set the game's field of view and near plane, and
      what the FOV measures ("Field of view is": most games show a horizontal FOV; Hor+ games, most modern
-     ones, keep the vertical FOV of a 4:3 or 16:9 reference). Check the depth view (Debug view: View depth)
-     and fix ReShade's global RESHADE_DEPTH_* settings until near is dark and far is bright.
+     ones, keep the vertical FOV of a 4:3 or 16:9 reference). Check the depth (Debug view: Depth over
+     image) and fix ReShade's global RESHADE_DEPTH_* settings until near is dark, far is bright and the
+     depth's edges lie on the image's; then Debug view: Metric grid should draw squares on floors and walls
+     (stretched ones mean a wrong field of view).
      Under Range: "Leave nearer pixels untouched" keeps a first-person weapon or a HUD drawn into depth as
      the game draws it; "Fade out from / to" leaves far geometry, fog and the horizon alone.
   4. Optional: copy a file from Presets next to ReShade.ini and select it in the preset list (Low, Medium,

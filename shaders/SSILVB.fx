@@ -267,13 +267,17 @@ uniform float SSILVB_Roughness <
 
 uniform int SSILVB_DebugView <
     ui_type = "combo";
-    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0Ambient share\0Albedo estimate\0";
+    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0Ambient share\0Albedo estimate\0Depth over image\0Metric grid\0";
     ui_label = "Debug view";
     ui_tooltip = "View depth: grey, logarithmic from the near plane to the far plane.\n"
                  "Normals: view space, x right = red, y up = green, towards the camera = blue.\n"
                  "Sample classes (SSILVB_DEBUG 1): cyan rejected, red occlusion only, dark contributing.\n"
                  "Ambient share: the part of the frame the accurate composite takes for ambient light.\n"
-                 "Albedo estimate: the albedo the accurate composite lights the indirect light with.";
+                 "Albedo estimate: the albedo the accurate composite lights the indirect light with.\n"
+                 "Depth over image: depth's edges must lie on the image's. Upside down or mirrored: set\n"
+                 "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN or _IS_MIRRORED; near bright, far dark: _IS_REVERSED.\n"
+                 "Metric grid: lines every metre on surfaces. With the field of view and the near plane right,\n"
+                 "they make squares on floors and walls; a wrong FOV stretches them across the screen.";
     ui_category = "Debug";
     output = "ambient_share:9 albedo:10"; // the debug views that show an estimate of the accurate composite
 > = 0;
@@ -490,6 +494,27 @@ void PS_LevelsFine(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 
     fine0 /= 16.0; fine1 /= 16.0;
 }
 
+// Debug view 1: grey, logarithmic from the near plane (black) to the far plane (white).
+float SSILVB_DepthGrey(float z)
+{
+    return log2(max(z / SSILVB_NearPlane, 1.0)) / log2(RESHADE_DEPTH_LINEARIZATION_FAR_PLANE);
+}
+
+// Debug view 12: whether this pixel lies on a line of the view-space grid one metre apart: a line a pixel wide
+// wherever a view-space coordinate crosses a whole metre. A coordinate that barely changes across the pixel (z
+// on a wall facing the camera: its crossings would be depth noise) or changes by more than a quarter metre per
+// pixel (lines denser than one in four pixels) draws none; nor does the sky.
+bool SSILVB_MetricGrid(float2 uv, float z)
+{
+    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+        return false;
+    float3 p = SSILVB_ViewPosition(uv, z, SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput)));
+    float3 w = fwidth(p);
+    float3 d = abs(frac(p + 0.5) - 0.5) / max(w, 1e-6);
+    bool3 drawn = w > 1e-3 * z && w < 0.25;
+    return (drawn.x && d.x < 0.5) || (drawn.y && d.y < 0.5) || (drawn.z && d.z < 0.5);
+}
+
 // How much of the effect a pixel at view depth z gets: none nearer than SSILVB_NearExclude, all out to
 // SSILVB_FadeStart, none from SSILVB_FadeEnd on (0: no fade). Pixels that get none are skipped like the sky.
 float SSILVB_Applied(float z)
@@ -600,7 +625,11 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     float4 lit = tex2Dlod(sSSILVB_DenoisedTex, float4(uv, 0.0, 0.0));       // indirect rgb, AO
     float4 amb = tex2Dlod(sSSILVB_DenoisedAmbientTex, float4(uv, 0.0, 0.0)); // ambient ratio rgb, specular
     if (SSILVB_DebugView == 1)
-        return float4((log2(max(z / SSILVB_NearPlane, 1.0)) / log2(RESHADE_DEPTH_LINEARIZATION_FAR_PLANE)).xxx, 1.0);
+        return float4(SSILVB_DepthGrey(z).xxx, 1.0);
+    if (SSILVB_DebugView == 11)
+        return float4(lerp(color.rgb, SSILVB_DepthGrey(z), 0.5), 1.0);
+    if (SSILVB_DebugView == 12)
+        return float4(SSILVB_MetricGrid(uv, z) ? float3(1.0, 0.9, 0.0) : color.rgb * 0.5, 1.0);
     if (SSILVB_DebugView == 2)
     {
         float3 n = SSILVB_FetchNormal(uv);

@@ -52,3 +52,33 @@ def test_near_exclusion_and_fade_leave_their_pixels_untouched(gpu):
     # In between, the pixel's own result is unchanged, up to the denoiser's reach into skipped neighbours.
     inner = inside & (np.abs(final - before).max(axis=-1) > 2e-3)
     assert inner.mean() < 0.1 * inside.mean()
+
+
+def test_depth_over_image_blends_the_depth_view_in(gpu):
+    cap = load_capture(REPO / "captures" / "demo-room")
+    grey = run(cap, gpu, SSILVB_DebugView=1).outputs["final"][..., :3]
+    over = run(cap, gpu, SSILVB_DebugView=11).outputs["final"][..., :3]
+    assert np.abs(over - 0.5 * (cap.colour[..., :3] + grey)).max() < 2e-3
+
+
+def test_the_metric_grid_draws_a_line_at_every_metre(gpu):
+    """On a wall 5 m away (plane-facing, 60 degrees vertical FOV), the vertical lines of the grid fall where
+    the wall's x crosses a whole metre; read with the wrong FOV they do not."""
+    from conftest import synthetic_capture
+    w, h = 160, 90
+    cap, _ = synthetic_capture("plane-facing", w, h, 60.0, "reversed")
+    tan_x = math.tan(math.radians(30.0)) * w / h
+    x = ((np.arange(w) + 0.5) / w * 2 - 1) * tan_x * 5.0
+    expected = set(np.flatnonzero(np.abs(x - np.round(x)) < 0.5 * (2 * tan_x * 5.0 / w)))
+    row = h // 2 + 3  # y = -0.6 m there: no horizontal line
+
+    def lines(**u):
+        final = run(cap, gpu, SSILVB_DebugView=12, **u).outputs["final"]
+        return set(np.flatnonzero(final[row, :, 0] > 0.95))
+
+    got = lines()
+    assert len(expected) >= 9
+    assert all(min(abs(i - j) for j in got) <= 1 for i in expected)
+    assert all(min(abs(i - j) for j in expected) <= 1 for i in got)
+    wrong = lines(SSILVB_FovY=40)
+    assert sum(min(abs(i - j) for j in wrong) > 1 for i in expected) >= 3
