@@ -232,6 +232,36 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
     return result
 
 
+def run_effects(capture: Capture, effects: list[tuple], device: str | Device = "auto") -> list[dict]:
+    """Several effects in one technique list, as ReShade runs them: each (effect path, definitions, uniforms)
+    renders over the frame the one before it presented, and textures of the same name are one texture. Every
+    effect's render targets are read after the last has run (what each would then read), with its final frame.
+    """
+    own = not isinstance(device, Device)
+    dev = Device(device) if own else device
+    runners, finals, shared = [], [], {}
+    try:
+        colour = capture.colour
+        for path, defines, uniforms in effects:
+            defs = collect_definitions(capture.width, capture.height, capture, {}, defines or {})
+            compiled = compile_effect(path, capture.width, capture.height, defs)
+            runner = EffectRunner(dev, compiled.effect, compiled.modules, capture.width, capture.height,
+                                  shared=shared)
+            runners.append(runner)
+            shared.update({n: img for n, img in runner.images.items() if not compiled.effect.textures[n].semantic})
+            runner.set_uniforms(resolve_uniforms(compiled.effect, capture, {}, uniforms or {}))
+            runner.upload(colour, capture.depth)
+            runner.execute(repeat=1, warmup=0)
+            finals.append(runner.read_many(["<final>"])["<final>"])
+            colour = finals[-1][..., :3]
+        return [{**r.read_many(r.render_targets()), "final": f} for r, f in zip(runners, finals, strict=True)]
+    finally:
+        for r in reversed(runners):
+            r.close()
+        if own:
+            dev.close()
+
+
 def commit() -> str:
     """This checkout's commit (`git rev-parse --short HEAD`), with `-dirty` when tracked files have changes."""
     try:

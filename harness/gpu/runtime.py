@@ -84,8 +84,12 @@ class EffectRunner:
     """An effect prepared for one frame size on one device. Use as a context manager or call close()."""
 
     def __init__(self, device: Device, effect, modules: dict, width: int, height: int, technique=None,
-                 texture_dirs: list | None = None):
+                 texture_dirs: list | None = None, shared: dict | None = None):
+        """`shared`: the textures of effects loaded before this one (their runners' `images`). As in ReShade,
+        a texture of the same name is the same texture: this runner renders into theirs."""
         self.dev, self.effect, self.width, self.height = device, effect, width, height
+        self._shared = dict(shared or {})
+        self._borrowed: list[_Image] = []
         self.texture_dirs = [Path(d) for d in texture_dirs] if texture_dirs is not None else \
             [Path(effect.path).resolve().parent]
         self.tech = effect.technique(technique)
@@ -156,6 +160,13 @@ class EffectRunner:
                 self.images[name] = self._new_image(name, BACKBUFFER_FORMAT, w, h, 1)
             elif t.semantic == "DEPTH":
                 self.images[name] = self._new_image(name, "R32F", w, h, 1)
+            elif name in self._shared:
+                img = self._shared[name]
+                if (img.fx_format, img.width, img.height) != (t.format, t.width, t.height):
+                    raise GpuError(f"{t.where}: texture {name} is already declared by another effect as "
+                                   f"{img.width}x{img.height} {img.fx_format} (ReShade shares textures by name)")
+                self.images[name] = img
+                self._borrowed.append(img)
             else:
                 self.images[name] = self._new_image(name, t.format, t.width, t.height, t.mip_levels)
         # The back buffer passes render here; COLOR is then refreshed from it (a pass may read COLOR).
@@ -208,7 +219,8 @@ class EffectRunner:
             vk.vkFreeCommandBuffers(self.dev.device, self.dev.pool, 1, [cmd])
 
     def _all_images(self):
-        yield from self.images.values()
+        """The images this runner owns (not those it shares with an effect loaded before it)."""
+        yield from (img for img in self.images.values() if not any(img is b for b in self._borrowed))
         yield self.backbuffer
         yield self.source
         if self.color not in self.images.values():
@@ -591,7 +603,7 @@ class EffectRunner:
         for s in self.samplers.values():
             vk.vkDestroySampler(d, s, None)
         self.samplers = {}
-        imgs = list(self.images.values())
+        imgs = [img for img in self.images.values() if not any(img is b for b in getattr(self, "_borrowed", []))]
         for extra in (getattr(self, "backbuffer", None), getattr(self, "source", None),
                       getattr(self, "color", None)):
             if extra is not None and extra not in imgs:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from harness.fx.overlay import listed_definitions
@@ -63,3 +64,25 @@ def test_each_technique_names_its_own_textures():
     a, b, c = names.values()
     assert a and b and c and not (a & b or a & c or b & c)
     assert all(n.startswith("SSILVB_GTAO_") for n in b) and all(n.startswith("SSILVB_HBIL_") for n in c)
+
+
+def test_the_effect_and_a_baseline_run_side_by_side(gpu):
+    """SSILVB.fx and GTAO.fx in one technique list, GTAO at half resolution: each effect's textures hold what it
+    rendered alone (GTAO renders over SSILVB's frame, so only SSILVB's are compared whole). With shared names,
+    GTAO would have rendered into SSILVB's, as two copies of one effect do here."""
+    from conftest import synthetic_capture
+    from harness import run_effect
+    from harness.run import run_effects
+    cap, _ = synthetic_capture("demo-room", 64, 36, 60.0, "reversed")
+    ssilvb, gtao = SHADERS / "SSILVB.fx", SHADERS / "baselines" / "GTAO.fx"
+    alone = run_effect(cap, ssilvb, device=gpu, repeat=1, warmup=0).outputs
+    both = run_effects(cap, [(ssilvb, {}, {}), (gtao, {"SSILVB_HALF_RES": "1"}, {})], device=gpu)
+    assert not set(both[0]) - {"final"} & set(both[1]) - {"final"}
+    for name in set(alone) - {"final"}:
+        assert np.array_equal(both[0][name], alone[name]), name
+    assert np.array_equal(both[0]["final"], alone["final"])
+    # The same effect twice shares every texture: the second run's AO overwrites the first's.
+    twice = run_effects(cap, [(ssilvb, {}, {"SSILVB_Radius": "0.3"}), (ssilvb, {}, {"SSILVB_Radius": "3"})],
+                        device=gpu)
+    assert np.array_equal(twice[0]["SSILVB_DenoisedTex"], twice[1]["SSILVB_DenoisedTex"])
+    assert not np.array_equal(twice[0]["SSILVB_DenoisedTex"], alone["SSILVB_DenoisedTex"])
