@@ -86,6 +86,10 @@ def cmd_bench(a) -> int:
     configs = bench.resolve(a.configs)
     if not a.configs:
         print(f"bench: default configurations: {', '.join(c.name for c in configs)}")
+    names = {c.name for c in configs}
+    if a.roofline and not any(f"{n}-fetchonly" in names for n in names):
+        raise HarnessError(f"--roofline {a.roofline}: no configuration here has its fetch-only twin to plot against "
+                           "(add one, e.g. medium and medium-fetchonly)")
     extras: dict = {}
     records = bench.run_bench(caps, configs, a.repeat, a.device, extras=extras)
     print()

@@ -97,3 +97,11 @@ def test_capture_render_without_light_sampling(tmp_path):
     assert main(["capture", "render", "emissive-patch", "--size", "16x9", "--spp", "4", "--out", str(out),
                  "--no-light-sampling"]) == 0
     assert load_capture(out).reference_info["indirect"]["rays"] == 4
+
+
+def test_a_roofline_without_a_fetch_only_twin_is_refused_before_anything_runs(tmp_path, capsys):
+    out = tmp_path / "roofline.png"
+    out.write_bytes(b"keep")
+    assert main(["bench", str(REPO / "captures" / "groove"), "--configs", "low", "--roofline", str(out)]) == 2
+    assert "no configuration here has its fetch-only twin" in capsys.readouterr().err
+    assert out.read_bytes() == b"keep"

@@ -60,3 +60,17 @@ def test_update_is_the_only_writer(tmp_path):
     regress.regress(CAPS[:1], goldens=goldens, update=True, progress=lambda s: None)
     assert (goldens / CAPS[0].name / "default" / "golden.json").is_file()
     assert all(r.ok for r in regress.regress(CAPS[:1], goldens=goldens, progress=lambda s: None))
+
+
+def test_the_plan_follows_the_goldens():
+    """A comparison takes, per capture, the configurations its goldens hold (so `regress captures/pole` works);
+    making goldens attaches the other quality presets to the first capture by name."""
+    caps = {c.name: c for c in (load_capture(REPO / "captures" / n) for n in ("pole", "border-light"))}
+    compared = {(c.name, n) for c, n, _ in regress.plan([caps["pole"]], regress.GOLDENS)}
+    assert compared == {("pole", "default")}
+    compared = {n for c, n, _ in regress.plan([caps["border-light"]], regress.GOLDENS)}
+    assert compared == {"default", "low", "high", "ultra"}
+    made = {(c.name, n) for c, n, _ in regress.plan([caps["pole"], caps["border-light"]])}
+    assert made == {("pole", "default"), ("border-light", "default"), ("border-light", "low"),
+                    ("border-light", "high"), ("border-light", "ultra")}
+    assert main(["regress", str(REPO / "captures" / "pole")]) == 0

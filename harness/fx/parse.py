@@ -574,7 +574,18 @@ def parse(pre: Preprocessed, path: str) -> Effect:
     _check_references(eff)
     _check_unreachable(p)
     eff.code = _apply(pre.text, edits)
+    _check_entry_points(eff)
     return eff
+
+
+def _check_entry_points(eff: Effect) -> None:
+    """Every pass's shaders are functions of the effect (glslang would otherwise compile an empty module)."""
+    for tech in eff.techniques:
+        for ps in tech.passes:
+            for role, name in (("VertexShader", ps.vertex_shader), ("PixelShader", ps.pixel_shader)):
+                if name and not re.search(rf"\b{re.escape(name)}\s*\(", eff.code):
+                    raise FxError(f"pass {ps.name}: {role} = {name}, but the effect has no function {name}",
+                                  ps.where)
 
 
 _JUMPS = {"return", "break", "continue", "discard"}

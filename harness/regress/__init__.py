@@ -58,13 +58,16 @@ def configs() -> dict[str, dict]:
     return out
 
 
-def plan(captures: list[Capture]) -> list[tuple[Capture, str, dict]]:
-    """Every capture with the default settings; the first capture also with every other quality preset."""
+def plan(captures: list[Capture], goldens: Path | None = None) -> list[tuple[Capture, str, dict]]:
+    """Every capture with the default settings, and the other quality presets where the goldens hold them
+    (`goldens` given: a comparison, so `regress captures/pole` checks what pole's goldens hold); to make goldens
+    (`goldens` None), the first capture by name takes the other quality presets."""
     cfg = configs()
+    first = min(c.name for c in captures) if captures else None
     out = []
-    for i, cap in enumerate(captures):
+    for cap in captures:
         for name, uniforms in cfg.items():
-            if name == "default" or i == 0:
+            if name == "default" or (cap.name == first if goldens is None else (goldens / cap.name / name).is_dir()):
                 out.append((cap, name, uniforms))
     return out
 
@@ -84,7 +87,7 @@ def regress(captures: list[Capture], effect=DEFAULT_EFFECT, goldens: Path = GOLD
     rows: list[Row] = []
     sections = []
     with Device(device) as dev:
-        for cap, name, uniforms in plan(captures):
+        for cap, name, uniforms in plan(captures, None if update else Path(goldens)):
             res = run_effect(cap, effect, None, {}, uniforms, dev, repeat=3, warmup=1)
             folder = Path(goldens) / cap.name / name
             meta_path = folder / "golden.json"

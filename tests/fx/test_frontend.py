@@ -233,3 +233,10 @@ def test_every_bench_configuration_compiles_under_reshade_rules():
     for c in builtin().values():
         for debug in ("0", "1"):
             fx.load_effect(c.effect, {**fx.reshade_macros(64, 36), **c.defines, "SSILVB_DEBUG": debug}, INCLUDE_DIRS)
+
+
+def test_a_pass_naming_a_missing_shader_is_an_error(tmp_path):
+    src = ("void VS(in uint id : SV_VertexID, out float4 pos : SV_Position) { pos = 0; }\n"
+           "technique T\n{\n    pass Show { VertexShader = VS; PixelShader = PS_Nope; }\n}\n")
+    with pytest.raises(FxError, match=r"e.fx:4: pass Show: PixelShader = PS_Nope, but the effect has no function"):
+        load(src, tmp_path)
