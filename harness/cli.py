@@ -121,9 +121,16 @@ def cmd_stress(a) -> int:
 def cmd_regress(a) -> int:
     from . import regress
     from .capture import find_captures, load_capture
-    from .run import REPO
+    from .run import REPO, commit
     folders = [Path(c) for c in a.captures] or find_captures(REPO / "captures")
     caps = [load_capture(f) for f in folders]
+    if a.update and not a.force:  # goldens record a commit and an effect: both must be what they say
+        if not Path(a.effect).resolve().is_relative_to(REPO):
+            raise HarnessError(f"regress --update: {a.effect} is outside this repository, so the goldens could not "
+                               "name the effect they came from (pass --force to write them anyway)")
+        if commit().endswith("-dirty"):
+            raise HarnessError("regress --update: the tree has uncommitted changes, so the goldens could not name "
+                               "the commit they came from (commit first, or pass --force)")
     rows = regress.regress(caps, a.effect, Path(a.goldens), a.update, Path(a.report) if a.report else None,
                            a.device)
     if a.update:
@@ -350,6 +357,9 @@ def _add_regress(sub, default_effect: str) -> None:
     g.add_argument("--effect", default=default_effect)
     g.add_argument("--goldens", default=str(Path(default_effect).parent.parent / "tests" / "goldens"))
     g.add_argument("--update", action="store_true", help="write the goldens (the only way they change)")
+    g.add_argument("--force", action="store_true",
+                   help="with --update: write goldens from an effect outside this repository or a tree with "
+                        "uncommitted changes")
     g.add_argument("--report", help="write an HTML report with images into this folder")
     g.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     g.set_defaults(func=cmd_regress)

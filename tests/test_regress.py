@@ -74,3 +74,12 @@ def test_the_plan_follows_the_goldens():
     assert made == {("pole", "default"), ("border-light", "default"), ("border-light", "low"),
                     ("border-light", "high"), ("border-light", "ultra")}
     assert main(["regress", str(REPO / "captures" / "pole")]) == 0
+
+
+def test_update_refuses_an_effect_from_outside_the_repository(tmp_path, capsys):
+    fx = perturbed(tmp_path, "SSILVB/Bitmask.fxh", "0.1 * smp.position.z", "0.12 * smp.position.z")
+    goldens = tmp_path / "goldens"
+    args = ["regress", str(REPO / "captures" / "groove"), "--effect", str(fx), "--goldens", str(goldens), "--update"]
+    assert main(args) == 2
+    assert "outside this repository" in capsys.readouterr().err and not goldens.exists()
+    assert main([*args, "--force"]) == 0 and (goldens / "groove" / "default" / "golden.json").is_file()
