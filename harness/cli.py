@@ -36,11 +36,11 @@ def cmd_run(a) -> int:
     if not folders:
         raise HarnessError("no captures given and none found under captures/")
     defines, values = _pairs(a.define, "-D"), _pairs(a.set, "--set")
-    for i, folder in enumerate(folders, 1):
-        cap = load_capture(folder)
+    caps = [load_capture(f) for f in folders]  # every capture checked before any output is written
+    outs = _output_folders(caps, Path(a.out))
+    for i, (cap, out) in enumerate(zip(caps, outs, strict=True), 1):
         res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
                          validation=a.validation)
-        out = Path(a.out) / cap.name
         write_outputs(res, out, a.effect)
         passes = "  ".join(f"{k} {v:.2f}" for k, v in res.pass_ms.items())
         over = sum(res.harness_ms.get(k, 0) for k in ("setup", "upload", "readback"))
@@ -50,6 +50,22 @@ def cmd_run(a) -> int:
         for m in res.validation:
             print(f"  validation: {m}", file=sys.stderr)
     return 0
+
+
+def _output_folders(caps: list, out: Path) -> list[Path]:
+    """One folder per capture under `out`, named after it; same-named captures of different sizes get the size
+    appended (captures/demo-room and captures/bench/demo-room). Never a capture's own folder or one inside it."""
+    names = [c.name for c in caps]
+    folders = [out / (c.name if names.count(c.name) == 1 else f"{c.name}-{c.width}x{c.height}") for c in caps]
+    for cap, f in zip(caps, folders, strict=True):
+        if folders.count(f) > 1:
+            raise HarnessError(f"{cap.path}: another capture of the same name and size would write to {f} too; "
+                               "run them with separate --out folders")
+        for p in [f.resolve(), *f.resolve().parents]:
+            if (p / "capture.json").is_file():
+                raise HarnessError(f"--out {out}: {f} is inside the capture folder {p}; outputs never go into a "
+                                   "capture (choose another --out)")
+    return folders
 
 
 def cmd_compile(a) -> int:

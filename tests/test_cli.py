@@ -105,3 +105,20 @@ def test_a_roofline_without_a_fetch_only_twin_is_refused_before_anything_runs(tm
     assert main(["bench", str(REPO / "captures" / "groove"), "--configs", "low", "--roofline", str(out)]) == 2
     assert "no configuration here has its fetch-only twin" in capsys.readouterr().err
     assert out.read_bytes() == b"keep"
+
+
+def test_run_keeps_same_named_captures_apart_and_never_writes_into_a_capture(tmp_path, capsys):
+    small, big = REPO / "captures" / "groove", REPO / "captures" / "bench" / "groove"
+    from harness.capture import load_capture
+    from harness.cli import _output_folders
+    folders = _output_folders([load_capture(small), load_capture(big)], tmp_path)
+    assert folders == [tmp_path / "groove-320x180", tmp_path / "groove-960x540"]
+    before = {p: p.stat().st_mtime_ns for p in (REPO / "captures" / "groove").iterdir()}
+    assert main(["run", str(small), "--out", str(REPO / "captures"), "--repeat", "1"]) == 2
+    assert "outputs never go into a capture" in capsys.readouterr().err
+    assert {p: p.stat().st_mtime_ns for p in (REPO / "captures" / "groove").iterdir()} == before
+    # A bad capture after a good one: nothing is written for either.
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "capture.json").write_text("{")
+    assert main(["run", str(small), str(tmp_path / "bad"), "--out", str(tmp_path / "o"), "--repeat", "1"]) == 2
+    assert not (tmp_path / "o").exists()
