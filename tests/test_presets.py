@@ -79,3 +79,22 @@ def test_set_formats_as_reshade_does(tmp_path):
     assert again.uniforms("NewEffect.fx")["Flag"][0] == "1"
     assert again.definitions("SSILVB.fx") == {"RESHADE_DEPTH_INPUT_IS_REVERSED": "1"}
     assert again.text().index("[SMAA.fx]") < again.text().index("[SSILVB.fx]") < again.text().index("[NewEffect.fx]")
+
+
+def test_tune_merges_into_a_users_preset(tmp_path):
+    """Onto an existing preset, tune's write keeps the other effects' techniques, sections and definitions."""
+    from harness.bench.configs import resolve
+    from harness.bench.tune import write_preset
+    from harness.capture import load_capture
+    path = tmp_path / "MyGame.ini"
+    path.write_text("PreprocessorDefinitions=MXAO_ENABLE_IL=1\nTechniques=MXAO@qUINT_mxao.fx\n"
+                    "TechniqueSorting=MXAO@qUINT_mxao.fx\n\n[qUINT_mxao.fx]\nMXAO_SAMPLE_RADIUS=2.5\n")
+    write_preset(resolve(["medium-half"])[0], load_capture(REPO / "captures" / "groove"), path)
+    p = read_preset(path)
+    assert p.root["Techniques"][0] == "MXAO@qUINT_mxao.fx,SSILVB@SSILVB.fx"
+    assert p.sections["qUINT_mxao.fx"]["MXAO_SAMPLE_RADIUS"][0] == "2.5"
+    defs = p.definitions("SSILVB.fx")
+    assert defs["MXAO_ENABLE_IL"] == "1" and defs["SSILVB_HALF_RES"] == "1"
+    assert "SSILVB_FovY" in p.sections["SSILVB.fx"]
+    write_preset(resolve(["medium-half"])[0], None, path)  # again: nothing doubles
+    assert read_preset(path).root["Techniques"][0] == "MXAO@qUINT_mxao.fx,SSILVB@SSILVB.fx"

@@ -9,7 +9,7 @@ from pathlib import Path
 from .. import fx
 from ..capture import Capture
 from ..errors import HarnessError
-from ..preset import join_definitions, new_preset
+from ..preset import join_definitions, new_preset, read_preset
 from ..run import INCLUDE_DIRS
 from . import run_bench
 from .configs import Config, builtin
@@ -64,16 +64,19 @@ def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[
 
 def write_preset(cfg: Config, capture: Capture | None, out: Path) -> Path:
     """A ReShadePreset.ini for SSILVB.fx: the capture's depth settings and camera (when given), the
-    configuration's definitions and uniform values."""
+    configuration's definitions and uniform values. Onto an existing preset (a user's, with other effects)
+    these merge: other effects' techniques, sections and definitions stay as they were."""
     eff = fx.load_effect(cfg.effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
     # No comment lines: ReShade rewrites presets without them (tune prints why it chose the configuration).
-    p = new_preset(out)
+    p = read_preset(out) if Path(out).is_file() else new_preset(out)
     name = Path(cfg.effect).name
-    defs = {**(capture.definitions() if capture else {}), **cfg.defines}
+    defs = {**p.definitions(""), **(capture.definitions() if capture else {}), **cfg.defines}
     if defs:
         p.set(None, "PreprocessorDefinitions", join_definitions(defs))
-    p.set(None, "TechniqueSorting", f"{cfg.technique}@{name}")
-    p.set(None, "Techniques", f"{cfg.technique}@{name}")
+    entry = f"{cfg.technique}@{name}"
+    for key in ("TechniqueSorting", "Techniques"):
+        have = [t for t in p.root.get(key, ("", 0))[0].split(",") if t]
+        p.set(None, key, ",".join(have if entry in have else [*have, entry]))
     values = capture.values() if capture else {}
     for uname, u in eff.uniforms.items():
         key = u.annotations.get("capture")
