@@ -20,13 +20,27 @@ def _size(text: str) -> tuple[int, int]:
 
 
 def _pairs(items: list[str], flag: str) -> dict[str, str]:
+    """NAME=VALUE pairs. `-D NAME` alone defines NAME as 1 (as a C compiler does); `--set` needs a value, and
+    `-D` may not redefine a macro ReShade itself defines (BUFFER_WIDTH and the like: the result would be wrong)."""
+    from .fx import reshade_macros
+    builtin = set(reshade_macros(1, 1)) | {"BUFFER_COLOR_BIT_DEPTH"}
     out = {}
     for item in items or []:
         name, eq, value = item.partition("=")
-        if not name:
+        if not name or (flag == "--set" and not eq):
             raise HarnessError(f"{flag} {item!r}: expected NAME=VALUE")
+        if flag == "-D" and name in builtin:
+            raise HarnessError(f"-D {item!r}: {name} is defined by ReShade itself (from the frame and the host) "
+                               "and cannot be set")
         out[name] = value if eq else "1"
     return out
+
+
+def _positive(text: str) -> int:
+    """--repeat N: a whole number of timed runs, at least 1."""
+    if not str(text).isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number of runs, at least 1")
+    return int(text)
 
 
 def cmd_run(a) -> int:
@@ -270,7 +284,7 @@ def _add_run(sub, default_effect: str) -> None:
     r.add_argument("--set", action="append", metavar="UNIFORM=VALUE", help="uniform value")
     r.add_argument("--out", default="out", help="output folder (one subfolder per capture)")
     r.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
-    r.add_argument("--repeat", type=int, default=3, help="timed runs after one warm-up (default 3)")
+    r.add_argument("--repeat", type=_positive, default=3, help="timed runs after one warm-up (default 3)")
     r.add_argument("--validation", action="store_true", help="enable the Khronos validation layer")
     r.set_defaults(func=cmd_run)
 
@@ -290,7 +304,7 @@ def _add_bench(sub) -> None:
     b.add_argument("captures", nargs="*",
                    help="capture folders (default: every capture under captures/ with references)")
     b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
-    b.add_argument("--repeat", type=int, default=5, help="timed runs per configuration after one warm-up")
+    b.add_argument("--repeat", type=_positive, default=5, help="timed runs per configuration after one warm-up")
     b.add_argument("--json", help="write the records as JSON")
     b.add_argument("--markdown", help="write the tables as Markdown")
     b.add_argument("--plot", help="write the Pareto plot (PNG)")
@@ -307,7 +321,7 @@ def _add_tune(sub) -> None:
     t.add_argument("--out", required=True, help="the ReShadePreset.ini to write")
     t.add_argument("--configs", nargs="+", metavar="NAME", help="candidates (default: the quality presets, "
                    "full and half resolution)")
-    t.add_argument("--repeat", type=int, default=3)
+    t.add_argument("--repeat", type=_positive, default=3)
     t.add_argument("--objective", choices=["final", "ao"], default="final",
                    help="what to minimise: the final frame's HDR-FLIP against the reference frame (default), or "
                         "the AO buffer's error")

@@ -136,6 +136,8 @@ def parse_uniform_value(u: fx.Uniform, text: str, where: str) -> list:
     out = []
     for p in parts:
         try:
+            if "_" in p:  # Python reads 1_0 as 10; ReShade does not
+                raise ValueError
             if u.base == "bool":
                 if p.lower() not in ("0", "1", "true", "false"):
                     raise ValueError

@@ -122,3 +122,20 @@ def test_run_keeps_same_named_captures_apart_and_never_writes_into_a_capture(tmp
     (tmp_path / "bad" / "capture.json").write_text("{")
     assert main(["run", str(small), str(tmp_path / "bad"), "--out", str(tmp_path / "o"), "--repeat", "1"]) == 2
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--set", "SSILVB_Radius"], "expected NAME=VALUE"),
+    (["--set", "SSILVB_Radius=1_0"], "cannot be '1_0'"),
+    (["-D", "BUFFER_WIDTH=64"], "BUFFER_WIDTH is defined by ReShade itself"),
+])
+def test_values_python_would_misread_are_refused(tmp_path, capsys, args, message):
+    assert main(["run", str(REPO / "captures" / "groove"), "--out", str(tmp_path / "o"), *args]) == 2
+    assert message in capsys.readouterr().err and not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("verb", [["run", "--out", "o"], ["bench"], ["tune", "--budget-ms", "9", "--out", "t.ini"]])
+def test_repeat_must_be_at_least_one(verb, capsys):
+    with pytest.raises(SystemExit) as e:
+        main([verb[0], str(REPO / "captures" / "groove"), *verb[1:], "--repeat", "0"])
+    assert e.value.code == 2 and "at least 1" in capsys.readouterr().err
