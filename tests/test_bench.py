@@ -103,3 +103,27 @@ def test_tune_writes_a_preset_that_loads(tmp_path):
     real = [load_capture(REPO / "captures" / "groove")]
     chosen, summary = tune(real, 1e6, tmp_path / "z.ini", ["low", "medium-classic"], repeat=1, progress=lines.append)
     assert chosen.name == min(summary, key=lambda s: s["error"])["config"].name
+
+
+def test_the_report_reproduces_readme_tables_from_records(tmp_path, capsys):
+    """`python -m harness.bench.report` on records: FLIP / off summed over captures, the worst capture, the
+    count below off, groups apart, the quality check with its tie, and slice-pass ratios."""
+    from harness.bench import report
+
+    def rec(cap, cfg, flip, slices=10.0, ao=0.03):
+        err = {"ao_mae": ao, "gi_bias": -0.5, "final_flip": flip}
+        return {"capture": cap, "config": cfg, "passes": {"Slices": slices}, "error": err}
+    flips = {"a": {"off": 0.2, "low": 0.19, "medium": 0.1, "high": 0.09, "ultra": 0.0915},
+             "b": {"off": 0.1, "low": 0.2, "medium": 0.12, "high": 0.11, "ultra": 0.105},
+             "h": {"off": 0.1, "low": 0.09, "medium": 0.08, "high": 0.07, "ultra": 0.1}}
+    records = [rec(c, k, v, slices=20.0 if k == "medium" else 10.0) for c, d in flips.items() for k, v in d.items()]
+    records += [rec(c, k, 0.1) for c in flips for k in ("ao-medium", "gtao-medium")]
+    path = tmp_path / "b.json"
+    path.write_text(json.dumps(records))
+    assert report.main([str(path), "--group", "held=h"]) == 0
+    out = capsys.readouterr().out
+    assert "| `medium` | 0.0300 | -0.50 | 0.1100 | 0.733 (1.200), 1/2 | 0.800 (0.800), 1/1 | 20 |" in out
+    assert "| `h` (held out) |" in out and out.count("rises with quality") == 1  # h: 0.07 -> 0.1, beyond the tie
+    assert report.main([str(path), "--ratio", "medium/low"]) == 0
+    assert "medium / low, slice pass: 2.00–2.00× over 3 captures" in capsys.readouterr().out
+    assert report.main([str(tmp_path / "missing.json")]) == 2

@@ -28,7 +28,7 @@ def _value(expr: str, defined: dict[str, str]) -> bool:
     py = expr.replace("&&", " and ").replace("||", " or ").replace("!=", " __ne__ ").replace("!", " not ")
     py = py.replace(" __ne__ ", "!=")
     py = re.sub(r"\b(0x[0-9a-fA-F]+|\d+)[uUlL]*\b", r"\1", py)
-    if not re.fullmatch(r"(\s|0x[0-9a-fA-F]+|\d+|and|or|not|[()<>=!+\-*/%])*", py):
+    if "**" in py or not re.fullmatch(r"(\s|0x[0-9a-fA-F]+|\d+|and|or|not|[()<>=!+\-*/%])*", py):
         return True  # something this reader does not evaluate: count the branch as taken
     try:
         return bool(eval(py, {"__builtins__": {}}, {}))  # only digits and operators are left
@@ -52,7 +52,7 @@ def listed_definitions(effect: str | Path, include_dirs: list[Path], host: dict[
             outer = all(a for a, _ in stack)
             if word in ("if", "ifdef", "ifndef", "elif"):
                 if word == "elif":
-                    active_before, taken = stack.pop()
+                    _, taken = stack.pop()
                     outer = all(a for a, _ in stack)
                     if taken:
                         stack.append((False, True))
