@@ -118,12 +118,15 @@ def test_the_report_reproduces_readme_tables_from_records(tmp_path, capsys):
              "h": {"off": 0.1, "low": 0.09, "medium": 0.08, "high": 0.07, "ultra": 0.1}}
     records = [rec(c, k, v, slices=20.0 if k == "medium" else 10.0) for c, d in flips.items() for k, v in d.items()]
     records += [rec(c, k, 0.1) for c in flips for k in ("ao-medium", "gtao-medium")]
+    next(r for r in records if (r["capture"], r["config"]) == ("b", "ultra"))["error"]["ao_mae"] = 0.05
     path = tmp_path / "b.json"
     path.write_text(json.dumps(records))
     assert report.main([str(path), "--group", "held=h"]) == 0
     out = capsys.readouterr().out
     assert "| `medium` | 0.0300 | -0.50 | 0.1100 | 0.733 (1.200), 1/2 | 0.800 (0.800), 1/1 | 20 |" in out
-    assert "| `h` (held out) |" in out and out.count("rises with quality") == 1  # h: 0.07 -> 0.1, beyond the tie
+    # h: 0.07 at High, 0.1 at Ultra
+    assert "| `h` (held out), **FLIP rises with quality** |" in out and out.count("FLIP rises with quality") == 1
+    assert out.count("AO rises with quality") == 1 and "| `b`, **AO rises with quality** | 0.1000 | 0.2000" in out
     assert report.main([str(path), "--ratio", "medium/low"]) == 0
     assert "medium / low, slice pass: 2.00–2.00× over 3 captures" in capsys.readouterr().out
     assert report.main([str(tmp_path / "missing.json")]) == 2

@@ -5,7 +5,8 @@ Per configuration: means over the captures in no group (the ones a design was me
 indirect bias and final FLIP; FLIP / off (the configuration's final FLIP summed over the captures, over the
 untouched frame's), with the worst capture's ratio and how many captures got closer to the truth, for those
 captures and for each group; the slice pass's mean time. Per capture: final FLIP of off and each quality preset,
-Medium / off, and AO MAE. `--ratio A/B`: the slice pass of A over B's, per capture (range).
+Medium / off, and AO MAE; a capture whose final FLIP (by more than 0.002) or AO MAE (by more than 0.001)
+rises from one quality to the next is marked. `--ratio A/B`: the slice pass of A over B's, per capture (range).
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from pathlib import Path
 
 QUALITIES = ("low", "medium", "high", "ultra")
 TIE = 0.002  # final FLIP this close counts as equal when checking that error does not rise with quality
+AO_TIE = 0.001  # the same for AO MAE
 
 
 def _f(v, digits: int = 4) -> str:
@@ -47,9 +49,10 @@ class Records:
         below = sum(self.ratio(c, cfg) < 1 for c in caps)
         return f"{total:.3f} ({max(self.ratio(c, cfg) for c in caps):.3f}), {below}/{len(caps)}"
 
-    def monotone(self, cap: str) -> bool:
-        v = [self.e(cap, q, "final_flip") for q in QUALITIES]
-        return all(a + TIE >= b for a, b in zip(v, v[1:], strict=False))
+    def monotone(self, cap: str, key: str = "final_flip", tie: float = TIE) -> bool:
+        """Whether `key` does not rise from Low to Ultra on `cap` (steps within `tie` count as equal)."""
+        v = [self.e(cap, q, key) for q in QUALITIES]
+        return all(a + tie >= b for a, b in zip(v, v[1:], strict=False))
 
 
 def configurations(r: Records, groups: dict[str, list[str]]) -> str:
@@ -74,9 +77,10 @@ def captures(r: Records, groups: dict[str, list[str]]) -> str:
     for c in order:
         flips = " | ".join(f"{r.e(c, q, 'final_flip'):.4f}" for q in QUALITIES)
         ao = ", ".join(f"{r.e(c, k, 'ao_mae'):.4f}" for k in ("medium", "ao-medium", "gtao-medium"))
-        name = f"`{c}`" + (" (held out)" if c in held else "")
-        rows.append(f"| {name} | {r.e(c, 'off', 'final_flip'):.4f} | {flips} | {r.ratio(c, 'medium'):.3f} | {ao} |"
-                    + ("" if r.monotone(c) else " **rises with quality**"))
+        name = (f"`{c}`" + (" (held out)" if c in held else "")
+                + ("" if r.monotone(c) else ", **FLIP rises with quality**")
+                + ("" if r.monotone(c, "ao_mae", AO_TIE) else ", **AO rises with quality**"))
+        rows.append(f"| {name} | {r.e(c, 'off', 'final_flip'):.4f} | {flips} | {r.ratio(c, 'medium'):.3f} | {ao} |")
     return "\n".join(rows)
 
 
