@@ -376,6 +376,9 @@ void SSILVB_VS(in uint id : SV_VertexID, out float4 position : SV_Position, out 
     position = float4(uv * float2(2.0, -2.0) + float2(-1.0, 1.0), 0.0, 1.0);
 }
 
+// tan(fov / 2) along x and y of the game's camera, from its field of view as the user gave it.
+float2 SSILVB_CameraTanHalfFov() { return SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput)); }
+
 float2 SSILVB_PixelUV(int2 p) { return (float2(p) + 0.5) * SSILVB_PixelSize; }
 
 float SSILVB_FetchViewZ(float2 uv, float lod) { return tex2Dlod(sSSILVB_ViewDepthTex, float4(uv, 0.0, lod)).x; }
@@ -397,7 +400,7 @@ float3 SSILVB_AmbientRadiance(float3 w, float3 P)
     float3 q = P + w * SSILVB_Radius;
     if (q.z < 0.05 * P.z)
         return gradient; // towards the camera, behind it: nothing on screen says what is there
-    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
+    float2 tanHalfFov = SSILVB_CameraTanHalfFov();
     float2 ndc = q.xy / (q.z * tanHalfFov);
     return SSILVB_FetchRadiance(saturate(float2(ndc.x, -ndc.y) * 0.5 + 0.5), 5.0);
 }
@@ -434,7 +437,7 @@ float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 // Normals: view-space normals reconstructed from ViewDepth.
 float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
-    float2 tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
+    float2 tanHalfFov = SSILVB_CameraTanHalfFov();
     int2 p = int2(vpos.xy);
     float3 c = SSILVB_PositionAt(p, tanHalfFov);
     float3 n = SSILVB_NormalFromTaps(c,
@@ -508,7 +511,7 @@ bool SSILVB_MetricGrid(float2 uv, float z)
 {
     if (SSILVB_IsSky(z, SSILVB_NearPlane))
         return false;
-    float3 p = SSILVB_ViewPosition(uv, z, SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput)));
+    float3 p = SSILVB_ViewPosition(uv, z, SSILVB_CameraTanHalfFov());
     float3 w = fwidth(p);
     float3 d = abs(frac(p + 0.5) - 0.5) / max(w, 1e-6);
     bool3 drawn = w > 1e-3 * z && w < 0.25;
@@ -555,7 +558,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
         prm.thickness = SSILVB_Thickness;
         prm.continuity = SSILVB_Continuity;
         prm.power = SSILVB_StepPower;
-        prm.tanHalfFov = SSILVB_TanHalfFov(SSILVB_VerticalFov(SSILVB_FovY, SSILVB_FovInput));
+        prm.tanHalfFov = SSILVB_CameraTanHalfFov();
         prm.focalPx = 0.5 * BUFFER_HEIGHT / prm.tanHalfFov.y;
         prm.pixelSize = SSILVB_PixelSize;
         prm.roughness = SSILVB_Roughness;
