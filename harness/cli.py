@@ -248,6 +248,56 @@ def cmd_capture_import(a) -> int:
     return cmd_capture_validate(argparse.Namespace(captures=[str(out)]))
 
 
+def cmd_isa(a) -> int:
+    import json
+
+    from . import isa
+    from .bench import configs as bench_configs
+    from .io import write_text
+    from .preset import read_preset
+    from .run import collect_definitions
+    w, h = _size(a.size)
+    families = list(isa.FAMILIES) if a.family == ["all"] else (a.family or isa.DEFAULT_FAMILIES)
+    jobs = []
+    if a.configs:
+        for c in bench_configs.resolve(a.configs):
+            p = read_preset(c.preset) if c.preset else None
+            defs = collect_definitions(w, h, None, p.definitions(Path(c.effect).name) if p else {}, c.defines)
+            jobs.append({"name": c.name, "effect": str(c.effect), "definitions": defs, "technique": None,
+                         "width": w, "height": h})
+    else:
+        p = read_preset(a.preset) if a.preset else None
+        defs = collect_definitions(w, h, None, p.definitions(Path(a.effect).name) if p else {},
+                                   _pairs(a.define, "-D"))
+        jobs.append({"name": Path(a.effect).stem, "effect": str(a.effect), "definitions": defs,
+                     "technique": a.technique, "width": w, "height": h})
+    ratios = []
+    for r in a.ratio or []:
+        num, _, den = r.partition("/")
+        if not num or not den or {num, den} - {j["name"] for j in jobs}:
+            raise HarnessError(f"--ratio {r!r}: expected A/B, two of the configurations given with --configs")
+        ratios.append((num, den))
+    results = []
+    for family in families:
+        print(f"isa: {family} ({isa.FAMILIES.get(family, '?')}): compiling {len(jobs)} configuration(s)",
+              file=sys.stderr)
+        res = isa.measure(jobs, family, Path(a.asm) if a.asm else None)
+        results.append(res)
+        print(f"\n== {family}: " + isa.table(res, a.pass_name))
+        for num, den in ratios:
+            passes = [a.pass_name] if a.pass_name else [
+                p["name"] for p in res["configs"][num] if isa.sample_loop(p)
+                and any(q["name"] == p["name"] and isa.sample_loop(q) for q in res["configs"][den])]
+            for name in passes:
+                q = isa.ratio(res, num, den, name)
+                print(f"{num} / {den}, pass {name}: sample-loop VALU {q['valu'][0]} / {q['valu'][1]} = "
+                      f"{q['valu_ratio']:.2f}, transcendental {q['trans'][0]} / {q['trans'][1]}, "
+                      f"VGPRs {q['vgprs'][0]} / {q['vgprs'][1]}, waves per SIMD {q['waves'][0]} / {q['waves'][1]}")
+    if a.json:
+        write_text(a.json, json.dumps(results, indent=1) + "\n")
+    return 0
+
+
 def cmd_info(a) -> int:
     from .fx.preprocess import glslang_path
     from .gpu import list_devices, validation_available
@@ -271,6 +321,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_capture(sub)
     _add_stress(sub)
     _add_regress(sub, effect)
+    _add_isa(sub, effect)
     _add_info(sub)
     return ap
 
@@ -393,6 +444,27 @@ def _add_regress(sub, default_effect: str) -> None:
     g.add_argument("--report", help="write an HTML report with images into this folder")
     g.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     g.set_defaults(func=cmd_regress)
+
+
+def _add_isa(sub, default_effect: str) -> None:
+    from .isa import FAMILIES
+    i = sub.add_parser("isa", help="what a real GPU compiler (AMD's, through RADV's null device) makes of each "
+                                   "pass: registers, occupancy, instruction counts per loop; no GPU needed")
+    i.add_argument("--effect", default=default_effect)
+    i.add_argument("--preset")
+    i.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE")
+    i.add_argument("--technique")
+    i.add_argument("--configs", nargs="+", metavar="NAME",
+                   help="bench configurations (or presets) to compile instead of --effect / -D / --preset")
+    i.add_argument("--family", action="append", metavar="CHIP",
+                   help=f"GPU family, repeatable: {', '.join(FAMILIES)}, or all (default navi21)")
+    i.add_argument("--pass", dest="pass_name", metavar="NAME", help="only this pass")
+    i.add_argument("--ratio", action="append", metavar="A/B",
+                   help="compare two --configs: sample-loop VALU, registers and waves per pass")
+    i.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
+    i.add_argument("--json", help="write the figures as JSON")
+    i.add_argument("--asm", metavar="DIR", help="write each pass's assembly to DIR/<family>/<config>/<pass>.s")
+    i.set_defaults(func=cmd_isa)
 
 
 def _add_info(sub) -> None:

@@ -43,7 +43,9 @@ class Device:
     SSILVB_VALIDATION=strict, closing a device on which the layer reported anything raises (the tests set
     it, so that no command they run, bench, stress or regress included, escapes validation)."""
 
-    def __init__(self, kind: str = "auto", validation: bool = False):
+    def __init__(self, kind: str = "auto", validation: bool = False, pipeline_statistics: bool = False):
+        """`pipeline_statistics`: enable VK_KHR_pipeline_executable_properties (what the compiler made of each
+        pipeline: registers, instruction counts, assembly), for harness.gpu.statistics."""
         if kind not in ("auto", "cpu", "gpu"):
             raise GpuError(f"unknown device kind {kind!r} (auto, cpu, gpu)")
         env = os.environ.get("SSILVB_VALIDATION", "")
@@ -62,7 +64,7 @@ class Device:
         except OSError as e:
             raise GpuError(f"cannot load the Vulkan loader: {e} (Debian: libvulkan1)") from None
         self._choose(kind)
-        self._create_device()
+        self._create_device(pipeline_statistics)
 
     # ---------------------------------------------------------------------------------------------------------
     def _create_instance(self, validation: bool) -> None:
@@ -119,17 +121,28 @@ class Device:
         candidates.sort(key=lambda c: c[0])
         _, self.physical, props, self.family = candidates[0]
         self.name = _name(props)
+        # RADV's null device (RADV_FORCE_FAMILY with no AMD hardware) compiles pipelines but cannot run work
+        self.can_execute = not self.name.startswith("Null hardware")
         self.type = _TYPE_NAMES.get(props.deviceType, "other")
         self.api_version = _version(props.apiVersion)
         self.driver_version = props.driverVersion
         self.timestamp_period_ns = props.limits.timestampPeriod
         self.memory = vk.vkGetPhysicalDeviceMemoryProperties(self.physical)
 
-    def _create_device(self) -> None:
+    def _create_device(self, pipeline_statistics: bool) -> None:
         queue = vk.VkDeviceQueueCreateInfo(queueFamilyIndex=self.family, queueCount=1, pQueuePriorities=[1.0])
-        self.device = vk.vkCreateDevice(self.physical, vk.VkDeviceCreateInfo(
-            queueCreateInfoCount=1, pQueueCreateInfos=[queue], enabledExtensionCount=0,
-            ppEnabledExtensionNames=None), None)
+        exts, features = [], None
+        if pipeline_statistics:
+            name = vk.VK_KHR_PIPELINE_EXECUTABLE_PROPERTIES_EXTENSION_NAME
+            have = {e.extensionName for e in vk.vkEnumerateDeviceExtensionProperties(self.physical, None)}
+            if name not in have:
+                raise GpuError(f"{self.name} does not report pipeline statistics ({name})")
+            exts = [name]
+            features = vk.VkPhysicalDevicePipelineExecutablePropertiesFeaturesKHR(pipelineExecutableInfo=vk.VK_TRUE)
+        info = vk.VkDeviceCreateInfo(pNext=features, queueCreateInfoCount=1, pQueueCreateInfos=[queue],
+                                     enabledExtensionCount=len(exts), ppEnabledExtensionNames=exts or None)
+        self.device = vk.vkCreateDevice(self.physical, info, None)
+        self.statistics = pipeline_statistics
         self.queue = vk.vkGetDeviceQueue(self.device, self.family, 0)
         self.pool = vk.vkCreateCommandPool(self.device, vk.VkCommandPoolCreateInfo(
             flags=vk.VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, queueFamilyIndex=self.family), None)
@@ -175,7 +188,8 @@ class Device:
 
     def close(self) -> None:
         if self.device is not None:
-            vk.vkDeviceWaitIdle(self.device)
+            if self.can_execute:
+                vk.vkDeviceWaitIdle(self.device)
             vk.vkDestroyCommandPool(self.device, self.pool, None)
             vk.vkDestroyDevice(self.device, None)
             self.device = None

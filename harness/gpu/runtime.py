@@ -265,26 +265,12 @@ class EffectRunner:
         return p
 
     def _reflect_bindings(self, p: _Pass, vert, frag) -> dict[int, tuple[str, str]]:
-        """Descriptor bindings from reflection, merged over both stages: binding -> (kind, name), kind being
-        "sampler" (name: the sampler), "image" (the sampler whose texture tex2Dfetch reads) or "ubo". Creates
-        the pass's uniform buffer, and refuses a pass that samples a texture it renders to."""
-        bindings: dict[int, tuple[str, str]] = {}
-        for m in (vert, frag):
-            r = m.reflection
-            for t in r.get("textures", []):
-                bindings[t["binding"]] = ("sampler", t["name"])
-            for t in r.get("separate_images", []):
-                bindings[t["binding"]] = ("image", t["name"][len("__tex_"):])
-            for u in r.get("ubos", []):
-                bindings[u["binding"]] = ("ubo", u["name"])
-                members = r["types"][u["type"]]["members"]
-                if p.members and [x["name"] for x in members] != [x[0] for x in p.members]:
-                    raise GpuError(f"pass {p.name}: vertex and pixel shader disagree on the uniform block")
-                p.members = [(x["name"], x["offset"], x["type"]) for x in members]
-                size = u["block_size"]
-                if p.ubo is None or p.ubo[2] < size:
-                    buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
-                    p.ubo = (buf, mem, size)
+        """The pass's bindings (reflect_bindings) and its uniform buffer; refuses a pass that samples a
+        texture it renders to."""
+        bindings, p.members, size = reflect_bindings(p.name, vert, frag)
+        if size:
+            buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+            p.ubo = (buf, mem, size)
         written = {t.name for t in p.targets}
         for kind, name in bindings.values():
             if kind in ("sampler", "image"):
@@ -297,13 +283,7 @@ class EffectRunner:
         """The pass's descriptor set layout, pipeline layout, pool and set, written with its uniform buffer,
         samplers and images."""
         d = self.dev.device
-        layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=_DESCRIPTOR[k],
-                                                            descriptorCount=1, stageFlags=_ALL_GRAPHICS)
-                           for b, (k, _) in sorted(bindings.items())]
-        p.set_layout = vk.vkCreateDescriptorSetLayout(d, vk.VkDescriptorSetLayoutCreateInfo(
-            bindingCount=len(layout_bindings), pBindings=layout_bindings or None), None)
-        p.layout = vk.vkCreatePipelineLayout(d, vk.VkPipelineLayoutCreateInfo(
-            setLayoutCount=1, pSetLayouts=[p.set_layout]), None)
+        p.set_layout, p.layout = make_layouts(d, bindings)
         counts: dict[int, int] = {}
         for k, _ in bindings.values():
             counts[_DESCRIPTOR[k]] = counts.get(_DESCRIPTOR[k], 0) + 1
@@ -330,61 +310,17 @@ class EffectRunner:
             vk.vkUpdateDescriptorSets(d, len(writes), writes, 0, None)
 
     def _create_render_pass(self, p: _Pass) -> None:
-        """One subpass writing every target (cleared first where the pass says ClearRenderTargets), and its
-        framebuffer over the targets' mip 0."""
+        """The pass's render pass (make_render_pass) and its framebuffer over the targets' mip 0."""
         d = self.dev.device
-        load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if p.decl.clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
-        attachments = [vk.VkAttachmentDescription(
-            format=t.fmt.vk_format, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=load,
-            storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE, stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_DONT_CARE,
-            stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_DONT_CARE, initialLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
-            finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for t in p.targets]
-        refs = [vk.VkAttachmentReference(attachment=i, layout=vk.VK_IMAGE_LAYOUT_GENERAL)
-                for i in range(len(p.targets))]
-        subpass = vk.VkSubpassDescription(pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                                          colorAttachmentCount=len(refs), pColorAttachments=refs)
-        p.render_pass = vk.vkCreateRenderPass(d, vk.VkRenderPassCreateInfo(
-            attachmentCount=len(attachments), pAttachments=attachments, subpassCount=1, pSubpasses=[subpass]),
-            None)
+        p.render_pass = make_render_pass(d, [t.fmt.vk_format for t in p.targets], p.decl.clear)
         w, h = p.targets[0].width, p.targets[0].height
         p.framebuffer = vk.vkCreateFramebuffer(d, vk.VkFramebufferCreateInfo(
             renderPass=p.render_pass, attachmentCount=len(p.targets),
             pAttachments=[t.target_view for t in p.targets], width=w, height=h, layers=1), None)
 
     def _create_pipeline(self, p: _Pass, vert, frag) -> None:
-        """The fullscreen-triangle pipeline: the pass's two shader modules and blend state, viewport and
-        scissor set when recording."""
-        d = self.dev.device
-        decl = p.decl
-        stages = []
-        for m, bit in ((vert, vk.VK_SHADER_STAGE_VERTEX_BIT), (frag, vk.VK_SHADER_STAGE_FRAGMENT_BIT)):
-            sm = vk.vkCreateShaderModule(d, vk.VkShaderModuleCreateInfo(codeSize=len(m.spirv), pCode=m.spirv), None)
-            p.modules.append(sm)
-            stages.append(vk.VkPipelineShaderStageCreateInfo(stage=bit, module=sm, pName=m.entry))
-        blend = vk.VkPipelineColorBlendAttachmentState(
-            blendEnable=vk.VK_TRUE if decl.blend else vk.VK_FALSE,
-            srcColorBlendFactor=_BLEND[decl.src_blend], dstColorBlendFactor=_BLEND[decl.dest_blend],
-            colorBlendOp=_BLEND_OP[decl.blend_op], srcAlphaBlendFactor=_BLEND[decl.src_blend_alpha],
-            dstAlphaBlendFactor=_BLEND[decl.dest_blend_alpha], alphaBlendOp=_BLEND_OP[decl.blend_op_alpha],
-            colorWriteMask=decl.write_mask)
-        n = len(p.targets)
-        info = vk.VkGraphicsPipelineCreateInfo(
-            stageCount=2, pStages=stages,
-            pVertexInputState=vk.VkPipelineVertexInputStateCreateInfo(),
-            pInputAssemblyState=vk.VkPipelineInputAssemblyStateCreateInfo(
-                topology=vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST, primitiveRestartEnable=vk.VK_FALSE),
-            pViewportState=vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1),
-            pRasterizationState=vk.VkPipelineRasterizationStateCreateInfo(
-                polygonMode=vk.VK_POLYGON_MODE_FILL, cullMode=vk.VK_CULL_MODE_NONE,
-                frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0),
-            pMultisampleState=vk.VkPipelineMultisampleStateCreateInfo(
-                rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT),
-            pColorBlendState=vk.VkPipelineColorBlendStateCreateInfo(
-                logicOpEnable=vk.VK_FALSE, attachmentCount=n, pAttachments=[blend] * n),
-            pDynamicState=vk.VkPipelineDynamicStateCreateInfo(
-                dynamicStateCount=2, pDynamicStates=[vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR]),
-            layout=p.layout, renderPass=p.render_pass, subpass=0)
-        p.pipeline = vk.vkCreateGraphicsPipelines(d, None, 1, [info], None)[0]
+        p.pipeline, p.modules = make_pipeline(self.dev.device, p.decl, vert, frag, p.layout, p.render_pass,
+                                              len(p.targets))
 
     def _create_queries(self) -> None:
         self.query_pool = vk.vkCreateQueryPool(self.dev.device, vk.VkQueryPoolCreateInfo(
@@ -627,6 +563,98 @@ class EffectRunner:
 
     def __exit__(self, *exc):
         self.close()
+
+
+# -------------------------------------------------------------------------------------------------------------
+# Pipeline objects. Module-level so that harness.gpu.isa builds exactly the pipelines the runner runs, on a
+# device that cannot run them.
+
+def reflect_bindings(pass_name: str, vert, frag) -> tuple[dict[int, tuple[str, str]], list, int]:
+    """Descriptor bindings from reflection, merged over both stages: binding -> (kind, name), kind being
+    "sampler" (name: the sampler), "image" (the sampler whose texture tex2Dfetch reads) or "ubo"; and the
+    uniform block's members (name, offset, type) and size in bytes."""
+    bindings: dict[int, tuple[str, str]] = {}
+    members: list = []
+    size = 0
+    for m in (vert, frag):
+        r = m.reflection
+        for t in r.get("textures", []):
+            bindings[t["binding"]] = ("sampler", t["name"])
+        for t in r.get("separate_images", []):
+            bindings[t["binding"]] = ("image", t["name"][len("__tex_"):])
+        for u in r.get("ubos", []):
+            bindings[u["binding"]] = ("ubo", u["name"])
+            these = r["types"][u["type"]]["members"]
+            if members and [x["name"] for x in these] != [x[0] for x in members]:
+                raise GpuError(f"pass {pass_name}: vertex and pixel shader disagree on the uniform block")
+            members = [(x["name"], x["offset"], x["type"]) for x in these]
+            size = max(size, u["block_size"])
+    return bindings, members, size
+
+
+def make_layouts(d, bindings: dict[int, tuple[str, str]]):
+    """A pass's descriptor set layout and pipeline layout."""
+    layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=_DESCRIPTOR[k],
+                                                        descriptorCount=1, stageFlags=_ALL_GRAPHICS)
+                       for b, (k, _) in sorted(bindings.items())]
+    set_layout = vk.vkCreateDescriptorSetLayout(d, vk.VkDescriptorSetLayoutCreateInfo(
+        bindingCount=len(layout_bindings), pBindings=layout_bindings or None), None)
+    layout = vk.vkCreatePipelineLayout(d, vk.VkPipelineLayoutCreateInfo(
+        setLayoutCount=1, pSetLayouts=[set_layout]), None)
+    return set_layout, layout
+
+
+def make_render_pass(d, vk_formats: list[int], clear: bool):
+    """One subpass writing every target (cleared first where the pass says ClearRenderTargets). Every
+    structure stays in a local for the whole call: a temporary freed early can make a driver drop a colour
+    export."""
+    load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
+    attachments = [vk.VkAttachmentDescription(
+        format=f, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=load,
+        storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE, stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+        stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_DONT_CARE, initialLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
+        finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for f in vk_formats]
+    refs = [vk.VkAttachmentReference(attachment=i, layout=vk.VK_IMAGE_LAYOUT_GENERAL)
+            for i in range(len(vk_formats))]
+    subpass = vk.VkSubpassDescription(pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
+                                      colorAttachmentCount=len(refs), pColorAttachments=refs)
+    return vk.vkCreateRenderPass(d, vk.VkRenderPassCreateInfo(
+        attachmentCount=len(attachments), pAttachments=attachments, subpassCount=1, pSubpasses=[subpass]), None)
+
+
+def make_pipeline(d, decl, vert, frag, layout, render_pass, n_targets: int, flags: int = 0):
+    """The fullscreen-triangle pipeline of a pass: its two shader modules and blend state, viewport and
+    scissor dynamic. Returns (pipeline, shader modules)."""
+    modules, stages = [], []
+    for m, bit in ((vert, vk.VK_SHADER_STAGE_VERTEX_BIT), (frag, vk.VK_SHADER_STAGE_FRAGMENT_BIT)):
+        sm = vk.vkCreateShaderModule(d, vk.VkShaderModuleCreateInfo(codeSize=len(m.spirv), pCode=m.spirv), None)
+        modules.append(sm)
+        stages.append(vk.VkPipelineShaderStageCreateInfo(stage=bit, module=sm, pName=m.entry))
+    blend = vk.VkPipelineColorBlendAttachmentState(
+        blendEnable=vk.VK_TRUE if decl.blend else vk.VK_FALSE,
+        srcColorBlendFactor=_BLEND[decl.src_blend], dstColorBlendFactor=_BLEND[decl.dest_blend],
+        colorBlendOp=_BLEND_OP[decl.blend_op], srcAlphaBlendFactor=_BLEND[decl.src_blend_alpha],
+        dstAlphaBlendFactor=_BLEND[decl.dest_blend_alpha], alphaBlendOp=_BLEND_OP[decl.blend_op_alpha],
+        colorWriteMask=decl.write_mask)
+    blends = [blend] * n_targets
+    vertex_input = vk.VkPipelineVertexInputStateCreateInfo()
+    assembly = vk.VkPipelineInputAssemblyStateCreateInfo(topology=vk.VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST,
+                                                        primitiveRestartEnable=vk.VK_FALSE)
+    viewport = vk.VkPipelineViewportStateCreateInfo(viewportCount=1, scissorCount=1)
+    raster = vk.VkPipelineRasterizationStateCreateInfo(
+        polygonMode=vk.VK_POLYGON_MODE_FILL, cullMode=vk.VK_CULL_MODE_NONE,
+        frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0)
+    multisample = vk.VkPipelineMultisampleStateCreateInfo(rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT)
+    color_blend = vk.VkPipelineColorBlendStateCreateInfo(logicOpEnable=vk.VK_FALSE, attachmentCount=n_targets,
+                                                         pAttachments=blends)
+    dynamic_states = [vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR]
+    dynamic = vk.VkPipelineDynamicStateCreateInfo(dynamicStateCount=2, pDynamicStates=dynamic_states)
+    info = vk.VkGraphicsPipelineCreateInfo(
+        flags=flags, stageCount=2, pStages=stages, pVertexInputState=vertex_input,
+        pInputAssemblyState=assembly, pViewportState=viewport, pRasterizationState=raster,
+        pMultisampleState=multisample, pColorBlendState=color_blend, pDynamicState=dynamic,
+        layout=layout, renderPass=render_pass, subpass=0)
+    return vk.vkCreateGraphicsPipelines(d, None, 1, [info], None)[0], modules
 
 
 # -------------------------------------------------------------------------------------------------------------
