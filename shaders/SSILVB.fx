@@ -388,6 +388,8 @@ float3 SSILVB_FetchNormal(float2 uv) { return tex2Dlod(sSSILVB_NormalsTex, float
 #if SSILVB_FEATURES >= 1
 float3 SSILVB_FetchRadiance(float2 uv, float lod) { return tex2Dlod(sSSILVB_RadianceTex, float4(uv, 0.0, lod)).rgb; }
 
+bool SSILVB_AmbientIsConstant() { return SSILVB_AmbientSource == 0; }
+
 // Ambient light arriving from view-space direction w at view position P.
 float3 SSILVB_AmbientRadiance(float3 w, float3 P)
 {

@@ -64,20 +64,31 @@ def test_an_unknown_family_is_refused():
         isa.measure([], "navi99")
 
 
-# What the slice loop costs against its baselines on RDNA2 and GCN. The bounds are the figures measured at the
-# commit that introduced this test, with a margin for the next Mesa's scheduling; tighten them as the loop gets
-# leaner. The targets are lower still (AO <= 1.4 x GTAO, default <= 1.3 x HBIL).
-BOUNDS = {("ao-medium", "gtao-medium"): 2.0, ("medium", "hbil-medium"): 1.55}
+# What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The bounds are the figures
+# measured at the commit that made the loop leaner (sector coordinates from one segment area, one power law
+# per step, integer mip sizes, no per-sample division in the connection test), with a little margin for
+# another Mesa's scheduling; tighten them as the loop gets leaner. The targets are lower still
+# (AO <= 1.4 x GTAO, default <= 1.3 x HBIL). Ratios alone would reward making GTAO slower, so the sample
+# loop's own VALU count is bounded too.
+RATIOS = {("ao-medium", "gtao-medium"): 1.95, ("medium", "hbil-medium"): 1.45}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 160, "medium": 212}, "vega10": {"ao-medium": 165, "medium": 219}}
+# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 24 / 10, vega10 6 / 3)
+MIN_WAVES = {"navi21": {"ao-medium": 18, "medium": 10}, "vega10": {"ao-medium": 5, "medium": 2}}
 
 
 @pytest.mark.parametrize("family", ["navi21", "vega10"])
 def test_slice_loop_cost_against_the_baselines(family):
-    names = sorted({n for pair in BOUNDS for n in pair})
+    names = sorted({n for pair in RATIOS for n in pair})
     jobs = [_job(c.name, c.effect, c.defines, 1920, 1080) for c in configs.resolve(names)]
     res = isa.measure(jobs, family)
-    for (a, b), bound in BOUNDS.items():
+    for (a, b), bound in RATIOS.items():
         q = isa.ratio(res, a, b, "Slices")
         assert q["valu_ratio"] <= bound, (family, a, b, q)
+    for name, bound in SAMPLE_LOOP_VALU[family].items():
+        loop = isa.sample_loop(isa.find_pass(res["configs"][name], "Slices"))
+        assert loop["counts"]["valu"] <= bound, (family, name, loop["counts"])
+    for name, bound in MIN_WAVES[family].items():
+        assert isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] >= bound, (family, name)
     for name, passes in res["configs"].items():
         for p in passes:
             assert p["spilled_vgprs"] == 0 and p["spilled_sgprs"] == 0, (family, name, p["name"])

@@ -19,17 +19,28 @@
 #include "Host.fxh"
 #include "Sampling.fxh"
 
+// acos(c) + c sqrt(1 - c^2) for c in [0, 1]: twice the area of the unit circle's segment below height c. As
+// sqrt(1 - c) times a quartic fitted by least squares to it: |error| < 3.4e-5, half SSILVB_FastAcos's alone.
+float SSILVB_SegmentArea(float c)
+{
+    float p = (((0.0303635 * c - 0.1372514) * c + 0.57805063) * c + 0.78665445) * c + 1.57076246;
+    return p * sqrt(1.0 - c);
+}
+
 // Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of the
-// direction with elevation cosine c = cos(t - n) on side `side`. The cosine distribution is evaluated from
-// c without another trigonometric call: cos(2t - n) = (2c^2 - 1) cos n - 2 c sin(t - n) sin n.
+// direction with elevation cosine c = cos(t - n) on side `side`: the slice CDF at t = n + side acos(c).
+// GTAO's arc integral there, 0.25 (-cos(2t - n) + cos n + 2t sin n), expands with cos 2a = 2c^2 - 1 and
+// sin 2a = 2c sqrt(1 - c^2) (a = acos c) into
+//     0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
+// one segment area and no angle: the slice's factors (SSILVB_MakeSlice) carry cos n, sin n and 1 / M.
 float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
 {
     c = saturate(c); // below the tangent plane is the edge of the half circle
-    float t = s.n + side * SSILVB_FastAcos(c);
-    float sinTN = side * sqrt(1.0 - c * c);
-    float cos2 = (2.0 * c * c - 1.0) * s.cosN - 2.0 * c * sinTN * s.sinN;
-    float arc = 0.25 * (-cos2 + s.cosN + 2.0 * t * s.sinN);
-    return saturate((t <= 0.0 ? s.below - arc : s.below + arc) * s.invMass);
+    float arc = s.kCos * (1.0 - c * c) + s.kN + side * s.kSin * SSILVB_SegmentArea(c);
+    // The CDF's piece: t <= 0 (the -ortho side of the view vector) subtracts the arc. Both pieces agree at
+    // t = 0, so the test needs no precision there.
+    bool before = side < 0.0 ? (s.n <= 0.0 || c <= s.cosN) : (s.n < 0.0 && c >= s.cosN);
+    return saturate(before ? s.kBelow - arc : s.kBelow + arc);
 }
 
 // Bits of the sectors covered by [u0, u1], rounded: a sector is taken when at least half of it is covered
@@ -41,8 +52,9 @@ uint SSILVB_SectorMask(float u0, float u1)
     float a = round(u0 * 32.0), b = round(u1 * 32.0);
     if (b <= a)
         return 0u;
+    // count in [1, 32]: 2 << (count - 1) wraps to 0 at 32, so the full mask needs no test of its own
     uint count = uint(b - a);
-    return count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u) << uint(a);
+    return ((2u << (count - 1u)) - 1u) << uint(a);
 }
 
 // ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
@@ -75,10 +87,14 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v)
     v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
 }
 
-// A sample outside the search sphere (sky included): nothing to connect the next one to.
-void SSILVB_VisibilityGap(inout SSILVB_Visibility v)
+// A sample outside the search sphere (sky included): nothing to connect the next one to. (Its depth and
+// distance are kept as every sample's are, unread while prevU < 0: one assignment on every path costs no
+// selects.)
+void SSILVB_VisibilityGap(inout SSILVB_Visibility v, SSILVB_Sample smp)
 {
     v.prevU = -1.0;
+    v.prevZ = smp.position.z;
+    v.prevDist = smp.dist;
 }
 
 // A sample below the pixel's tangent plane (its back face lower still: it occludes nothing). The next
@@ -117,8 +133,11 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // seen at a grazing angle changes depth by more than the thickness from one sample to the next. A thin
     // object well in front of a far one, at the lateral distances of neighbouring samples, stays apart.
     // (Unconnected samples, the paper's: mean AO error 0.0349 against 0.0298 at commit 2c84ce5.)
-    float lateral = (smp.dist - v.prevDist) * smp.position.z / prm.focalPx; // view units at the sample's depth
-    if (v.prevU >= 0.0 && abs(smp.position.z - v.prevZ) <= max(thickness, prm.continuity * lateral))
+    // Both sides times focalPx: the lateral distance (smp.dist - v.prevDist) z / focalPx in view units at the
+    // sample's depth, without a division per sample.
+    float lateralPx = (smp.dist - v.prevDist) * smp.position.z;
+    if (v.prevU >= 0.0
+        && abs(smp.position.z - v.prevZ) * prm.focalPx <= max(thickness * prm.focalPx, prm.continuity * lateralPx))
     {
         lo = min(lo, v.prevU);
         hi = max(hi, v.prevU);

@@ -35,7 +35,7 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 }
 
 void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v) {}
-void SSILVB_VisibilityGap(inout SSILVB_Visibility v) {}
+void SSILVB_VisibilityGap(inout SSILVB_Visibility v, SSILVB_Sample smp) {}
 void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp) {}
 
 // A sample counts only when it raises the horizon on its side.

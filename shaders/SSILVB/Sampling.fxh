@@ -80,6 +80,12 @@ struct SSILVB_Slice
     float mass;       // cosine-weighted measure of the half circle [n - pi/2, n + pi/2]: cos n + n sin n
     float invMass;
     float below;      // the part of it on the -ortho side of the view vector, [n - pi/2, 0]
+    // The bitmask's sector coordinates (SSILVB_SectorCoord) as below / M + 0.5 (cos n (1 - c^2) + n sin n
+    // + side sin n h(c)) / M:
+    float kBelow;     // below / M
+    float kCos;       // 0.5 cos n / M
+    float kN;         // 0.5 n sin n / M
+    float kSin;       // 0.5 sin n / M
 };
 
 // acos with |error| < 6.8e-5 rad (Abramowitz and Stegun, Handbook of Mathematical Functions, 4.4.45): a
@@ -112,6 +118,10 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     s.mass = s.cosN + s.n * s.sinN;
     s.invMass = 1.0 / max(s.mass, 1e-6);
     s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
+    s.kBelow = s.below * s.invMass;
+    s.kCos = 0.5 * s.cosN * s.invMass;
+    s.kSin = 0.5 * s.sinN * s.invMass;
+    s.kN = s.n * s.kSin;
     return s;
 }
 
@@ -131,22 +141,38 @@ float SSILVB_SliceAngle(SSILVB_Slice s, float c, float side)
     return s.n + side * SSILVB_FastAcos(c);
 }
 
-// Distance in pixels of step j (0-based) of `steps` along a slice of `radiusPx` pixels. Power-law
-// distribution (XeGTAO's sample distribution power, Bevy: quadratic) puts more samples near the pixel;
-// per-pixel jitter in [0, 1) moves them between pixels, which removes the banding the talk describes. The
-// first sample is at least a pixel away: the pixel itself carries no occlusion.
-float SSILVB_StepDistance(int j, int steps, float jitter, float radiusPx, float power)
+// The steps along one side of a slice: `steps` within the AO radius, then `farSteps` out to the indirect
+// radius (indirect light only). Power-law distribution (XeGTAO's sample distribution power, Bevy: quadratic)
+// puts more samples near the pixel; per-pixel jitter in [0, 1) moves them between pixels, which removes the
+// banding the talk describes. The first sample is at least a pixel away: the pixel itself carries no
+// occlusion. Per pixel, so that a step evaluates one power law and no division.
+struct SSILVB_Steps
 {
-    float t = pow((float(j) + jitter) / float(steps), power);
-    return 1.0 + t * max(radiusPx - 1.0, 0.0);
+    int steps;
+    float invSteps;
+    float nearSpan;   // pixels from the first step (1 px) to the AO radius (at least 1 px)
+    float invFarSteps;
+    float farSpan;    // pixels from there to the indirect radius
+};
+
+SSILVB_Steps SSILVB_MakeSteps(int steps, int farSteps, float radiusPx, float giRadiusPx)
+{
+    SSILVB_Steps st;
+    st.steps = steps;
+    st.invSteps = 1.0 / float(max(steps, 1));
+    st.nearSpan = max(radiusPx - 1.0, 0.0);
+    st.invFarSteps = 1.0 / float(max(farSteps, 1));
+    st.farSpan = max(giRadiusPx - 1.0 - st.nearSpan, 0.0);
+    return st;
 }
 
-// Distance in pixels of far step j (0-based) of `farSteps`, from the AO radius out to the indirect radius
-// (both in pixels), with the same distribution and jitter.
-float SSILVB_FarStepDistance(int j, int farSteps, float jitter, float radiusPx, float giRadiusPx, float power)
+// Distance in pixels of step j (0-based) of one side: the AO radius's steps, then the far ones.
+float SSILVB_StepDistance(SSILVB_Steps st, int j, float jitter, float power)
 {
-    float t = pow((float(j) + jitter) / float(farSteps), power);
-    return max(radiusPx, 1.0) + t * max(giRadiusPx - max(radiusPx, 1.0), 0.0);
+    bool far = j >= st.steps;
+    float t = pow((float(far ? j - st.steps : j) + jitter) * (far ? st.invFarSteps : st.invSteps), power);
+    // The far steps start where the near ones end, 1 + nearSpan: two spans are all a pixel keeps.
+    return 1.0 + (far ? st.nearSpan + t * st.farSpan : t * st.nearSpan);
 }
 
 // Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that
@@ -191,7 +217,9 @@ float SSILVB_DepthLod(float dist)
 // at another screen position than its own puts a grazing plane in front of itself.
 float2 SSILVB_TexelCentre(float2 uv, float lod, float2 pixelSize)
 {
-    float2 mipSize = floor(1.0 / (pixelSize * exp2(lod)));
+    // The mip's size as the runtime makes it, floor(size / 2^lod), by an integer shift: the full size is a
+    // constant, and the shift costs less than the exp2 and two reciprocals of the float form.
+    float2 mipSize = float2(int2(round(1.0 / pixelSize)) >> int(lod));
     return (floor(uv * mipSize) + 0.5) / mipSize;
 }
 

@@ -14,6 +14,7 @@
 //   float3 SSILVB_FetchNormal(float2 uv);
 //   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 1
 //   float3 SSILVB_AmbientRadiance(float3 w, float3 P);      // only with SSILVB_FEATURES >= 1
+//   bool   SSILVB_AmbientIsConstant();                      // the same from every direction (a uniform test)
 //
 // Slices are weighted by |projected normal| * M (their share of the cosine-weighted hemisphere), so that
 // AO = 1 under open sky and a fully lit hemisphere of radiance L gives indirect light L (normalised
@@ -89,9 +90,11 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.position = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
     smp.delta = smp.position - px.P;
     smp.d2 = dot(smp.delta, smp.delta);
+    smp.dist = dist;
+    smp.side = sgn;
     if (!(smp.d2 <= prm.giRadius * prm.giRadius) || smp.d2 < 1e-12)
     {
-        SSILVB_VisibilityGap(vis);
+        SSILVB_VisibilityGap(vis, smp);
         return false; // outside the search sphere (sky included), or the pixel itself
     }
     smp.near = smp.d2 <= prm.radius * prm.radius;
@@ -99,8 +102,6 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.w = smp.delta * invD;
     smp.dN = dot(smp.delta, px.N);
     smp.c = clamp(smp.dN * invD * s.invProjLen, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
-    smp.dist = dist;
-    smp.side = sgn;
     if (smp.c <= 0.0)
     {
         SSILVB_VisibilityBelow(vis, smp);
@@ -136,7 +137,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 // radius (both in pixels), each sample read at the centre of its depth texel.
 void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
                        inout float fetched, SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 uv,
-                       float jitter, float radiusPx, float giRadiusPx)
+                       float jitter, SSILVB_Steps st)
 {
     int steps = prm.steps + prm.farSteps; // per side
     bool full = false;
@@ -146,8 +147,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
         SSILVB_VisibilityBeginSide(vis);
         [loop] for (int j = 0; j < steps; j++)
         {
-            float dist = j < prm.steps ? SSILVB_StepDistance(j, prm.steps, jitter, radiusPx, prm.power)
-                : SSILVB_FarStepDistance(j - prm.steps, prm.farSteps, jitter, radiusPx, giRadiusPx, prm.power);
+            float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
             float2 suv = uv + sgn * s.dirUV * dist;
             if (any(suv < 0.0) || any(suv > 1.0))
             {
@@ -180,6 +180,20 @@ void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px,
     amb = 0.0;
     open = 0.0;
     specNorm = 0.0;
+#if SSILVB_FEATURES < 3
+    // Ambient light the same from every direction (the default): the lookups cancel in amb / open, so the
+    // sub-regions' centre directions are not needed, only their unoccluded shares. A uniform branch: every
+    // pixel takes the same side, and the bisections below are skipped.
+    [branch] if (SSILVB_AmbientIsConstant())
+    {
+        open = SSILVB_AmbientRadiance(px.V, px.P);
+        float unset = 0.0;
+        [unroll] for (int k = 0; k < 4; k++)
+            unset += SSILVB_VisibilityUnset(vis, s, k);
+        amb = 0.25 * unset * open;
+        return;
+    }
+#endif
     [unroll] for (int k = 0; k < 4; k++)
     {
         float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25);
@@ -219,6 +233,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         return r;
     }
 #endif
+    SSILVB_Steps st = SSILVB_MakeSteps(prm.steps, prm.farSteps, radiusPx, giRadiusPx);
     float2 noise = SSILVB_Noise(pixel, prm.frame);
     float wSum = 0.0, aoSum = 0.0;
     float3 giSum = 0.0, ambSum = 0.0, openSum = 0.0, specSum = 0.0;
@@ -235,7 +250,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         float w = s.projLen * s.mass;
         float3 gi = 0.0, spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
-        SSILVB_MarchSlice(vis, gi, spec, count, fetched, s, px, prm, uv, noise.y, radiusPx, giRadiusPx);
+        SSILVB_MarchSlice(vis, gi, spec, count, fetched, s, px, prm, uv, noise.y, st);
         float sliceAO = SSILVB_VisibilityAO(vis, s);
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
