@@ -10,7 +10,7 @@ STAMP := $(VENV)/.installed
 DEB_PACKAGES := mesa-vulkan-drivers libvulkan1 vulkan-tools glslang-tools spirv-tools spirv-cross vulkan-validationlayers \
   vkbasalt xvfb libllvm19
 
-.PHONY: demo test package captures deps debs venv clean
+.PHONY: demo test gpu-bench package captures deps debs venv clean
 
 deps: debs venv
 
@@ -47,6 +47,10 @@ demo: deps
 test: deps
 	$(VENV)/bin/ruff check harness tests
 	$(PY) -m pytest -q
+
+# On a machine with a GPU: the bench's key configurations timed there (a few minutes), into docs/bench/gpu-*.
+gpu-bench: deps
+	$(PY) -m harness.bench.gpu
 
 # Re-render every bundled capture from captures/scenes/*.json (Mitsuba 3, CPU). Test size: 320x180 at 400
 # directions per pixel, under a minute each. Bench size: 960x540 in captures/bench/, 1024 directions, or 2304

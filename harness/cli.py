@@ -121,7 +121,14 @@ def cmd_bench(a) -> int:
         raise HarnessError(f"--roofline {a.roofline}: no configuration here has its fetch-only twin to plot against "
                            "(add one, e.g. medium and medium-fetchonly)")
     extras: dict = {}
+    if a.model:
+        from .isa import model
+        for b in a.model:
+            model.board(b)  # an unknown board fails before an hour of benching
     records = bench.run_bench(caps, configs, a.repeat, a.device, extras=extras)
+    if a.model:
+        from .bench.modelled import add_modelled
+        add_modelled(records, configs, caps, a.model)
     print()
     print(bench.markdown(records, extras))
     if a.json:
@@ -180,7 +187,7 @@ def cmd_tune(a) -> int:
     from .capture import load_capture
     caps = [load_capture(Path(c)) for c in a.captures]
     tune(caps, a.budget_ms, Path(a.out), a.configs, a.repeat, a.device, settings_only=a.settings_only,
-         objective=a.objective)
+         objective=a.objective, budget_model=a.budget_model)
     print(f"tune: wrote {a.out}")
     return 0
 
@@ -258,6 +265,11 @@ def cmd_isa(a) -> int:
     from .run import collect_definitions
     w, h = _size(a.size)
     families = list(isa.FAMILIES) if a.family == ["all"] else (a.family or isa.DEFAULT_FAMILIES)
+    if a.model:
+        from .isa import model
+        if not a.configs:
+            raise HarnessError("--model needs --configs (the model counts a configuration's slices and steps)")
+        families = list(dict.fromkeys([*families, *(model.board(n).family for n in a.model)]))
     jobs = []
     if a.configs:
         for c in bench_configs.resolve(a.configs):
@@ -284,6 +296,16 @@ def cmd_isa(a) -> int:
         res = isa.measure(jobs, family, Path(a.asm) if a.asm else None)
         results.append(res)
         print(f"\n== {family}: " + isa.table(res, a.pass_name))
+        for board_name in a.model or []:
+            from .bench.modelled import modelled_ms
+            from .isa import model
+            b = model.board(board_name)
+            if b.family != family or not a.configs:
+                continue
+            for c in bench_configs.resolve(a.configs):
+                m = modelled_ms(res["configs"][c.name], c, None, {}, b)
+                print(f"modelled on {b.name} at {w}x{h}, every pixel marching every step: {c.name} "
+                      f"{m['ms']:.3f} ms, slice pass {m['slices_ms']:.3f} ms ({m['bound']} bound)")
         for num, den in ratios:
             passes = [a.pass_name] if a.pass_name else [
                 p["name"] for p in res["configs"][num] if isa.sample_loop(p)
@@ -362,6 +384,9 @@ def _add_bench(sub) -> None:
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     b.add_argument("--list", action="store_true", help="list the configurations and what each measures, and exit")
+    b.add_argument("--model", nargs="+", metavar="BOARD",
+                   help="add modelled GPU milliseconds at 1080p on these boards (ssilvb isa's counts through the "
+                        "throughput model; boards: rx6800xt, rx6900xt, steamdeck, rx7900xtx, vega64, rx580)")
     b.set_defaults(func=cmd_bench)
 
 
@@ -376,6 +401,9 @@ def _add_tune(sub) -> None:
     t.add_argument("--objective", choices=["final", "ao"], default="final",
                    help="what to minimise: the final frame's HDR-FLIP against the reference frame (default), or "
                         "the AO buffer's error")
+    t.add_argument("--budget-model", metavar="BOARD",
+                   help="measure the budget in modelled GPU milliseconds at 1080p on this board (e.g. rx6800xt, "
+                        "steamdeck) instead of this machine's time")
     t.add_argument("--settings-only", action="store_true",
                    help="write only the chosen settings (a quality preset), not the captures' depth and camera")
     t.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
@@ -461,6 +489,8 @@ def _add_isa(sub, default_effect: str) -> None:
     i.add_argument("--pass", dest="pass_name", metavar="NAME", help="only this pass")
     i.add_argument("--ratio", action="append", metavar="A/B",
                    help="compare two --configs: sample-loop VALU, registers and waves per pass")
+    i.add_argument("--model", nargs="+", metavar="BOARD",
+                   help="modelled milliseconds of each --configs configuration on these boards (harness.isa.model)")
     i.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
     i.add_argument("--json", help="write the figures as JSON")
     i.add_argument("--asm", metavar="DIR", help="write each pass's assembly to DIR/<family>/<config>/<pass>.s")

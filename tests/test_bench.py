@@ -130,3 +130,12 @@ def test_the_report_reproduces_readme_tables_from_records(tmp_path, capsys):
     assert report.main([str(path), "--ratio", "medium/low"]) == 0
     assert "medium / low, slice pass: 2.00–2.00× over 3 captures" in capsys.readouterr().out
     assert report.main([str(tmp_path / "missing.json")]) == 2
+
+
+def test_gpu_bench_refuses_without_a_gpu(tmp_path, capsys):
+    from harness.bench import gpu
+    from harness.gpu import list_devices
+    if any(d["type"] != "CPU" for d in list_devices()):
+        pytest.skip("a GPU is present: make gpu-bench would run, not refuse")
+    assert gpu.main(["--out", str(tmp_path)]) == 2
+    assert "no GPU" in capsys.readouterr().err and not list(tmp_path.iterdir())

@@ -103,3 +103,68 @@ def test_isa_command(tmp_path, capsys):
     assert out.is_file() and (tmp_path / "asm" / "navi21" / "isa_loops" / "Nested.s").read_text().count("BB") > 2
     assert main(["isa", "--configs", "ao-low", "--ratio", "ao-low/gtao-low"]) == 2
     assert "two of the configurations" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The throughput model
+
+def _loop(depth, innermost, own, counts=None):
+    full = dict.fromkeys(isa.CLASSES, 0)
+    return {"depth": depth, "innermost": innermost, "own": {**full, **own}, "counts": {**full, **(counts or own)}}
+
+
+def test_the_model_multiplies_loop_bodies_by_their_trips():
+    from harness.isa import model
+    outer = _loop(1, False, {"valu": 10, "trans": 1}, {"valu": 30, "trans": 1, "vmem": 2})
+    inner = _loop(2, True, {"valu": 20, "vmem": 2})
+    p = {"counts": {**dict.fromkeys(isa.CLASSES, 0), "valu": 35, "trans": 2, "vmem": 3}, "loops": [outer, inner]}
+    alu, tex = model.dynamic_counts(p, {1: 4, 2: 5})
+    # Straight line: 35 - 30 VALU of which 2 - 1 transcendental (3 more cycles each), 3 - 2 fetches; the outer
+    # loop's own body 4 times, the inner one 4 x 5 times.
+    assert alu == (5 + 3 * 1) + 4 * (10 + 3 * 1) + 20 * 20 and tex == 1 + 20 * 2
+    b = model.Board("test", "navi21", cus=2, clock_mhz=1000, tmus=8)
+    t = model.pass_ms(p, b, pixels=1e6, trips={1: 4, 2: 5})
+    assert t["alu_ms"] == pytest.approx(1e6 * alu / (2 * 64 * 1e9) * 1e3)
+    assert t["tex_ms"] == pytest.approx(1e6 * tex / (8 * 1e9) * 1e3)
+    assert t["ms"] == max(t["alu_ms"], t["tex_ms"]) and t["bound"] == "texture"  # 41 fetches on 8 units
+    with pytest.raises(HarnessError, match="unknown board 'gtx480'.*rx6800xt"):
+        model.board("gtx480")
+
+
+def test_slice_trips_come_from_the_effects_quality_table():
+    from harness.bench.modelled import quality_table, slice_trips
+    table = {c.name: c for c in configs.resolve(["medium", "ao-medium", "gtao-medium", "hbil-medium", "dense",
+                                                  "medium-indirect-ao-radius", "low"])}
+    q = quality_table(table["medium"])
+    assert len(q) == 4 and all(len(t) == 3 for t in q)
+    slices, steps, far = q[1]
+    assert slice_trips(table["medium"], None, {})[0] == {1: slices, 2: 2, 3: steps + far}
+    assert slice_trips(table["hbil-medium"], None, {})[0][3] == steps + far  # HBIL lights too: far steps
+    for name in ("ao-medium", "gtao-medium", "medium-indirect-ao-radius"):  # no indirect light beyond the radius
+        assert slice_trips(table[name], None, {})[0][3] == steps, name
+    assert slice_trips(table["dense"], None, {})[0] == {1: 16, 2: 2, 3: 48}
+    # Skipped sky pixels do not march; samples lost to full masks and the screen's edge are not taken
+    trips, marching = slice_trips(table["medium"], None, {"sky_pixels": 0.5, "fullmask_samples": 0.1,
+                                                           "offscreen_samples": 0.1})
+    assert marching == 0.5 and trips[3] == pytest.approx((steps + far) * (1 - 0.2 / 0.5))
+
+
+def test_the_bench_and_tune_take_the_model(tmp_path):
+    from harness.bench import run_bench, summary
+    from harness.bench.modelled import add_modelled
+    from harness.bench.tune import tune
+    from harness.capture import load_capture
+    cap = load_capture(Path(__file__).parent.parent / "captures" / "open-sky")
+    cfgs = configs.resolve(["low", "low-half"])
+    records = run_bench([cap], cfgs, repeat=1, progress=lambda s: None)
+    add_modelled(records, cfgs, [cap], ["rx6800xt", "steamdeck"])
+    full, half = records
+    for r in records:
+        assert r["modelled"]["steamdeck"]["ms"] > r["modelled"]["rx6800xt"]["ms"] > 0
+    assert half["modelled"]["rx6800xt"]["slices_ms"] < 0.5 * full["modelled"]["rx6800xt"]["slices_ms"]
+    assert "rx6800xt total ms (model)" in summary(records)
+    lines = []
+    budget = (full["modelled"]["rx6800xt"]["ms"] + half["modelled"]["rx6800xt"]["ms"]) / 2
+    chosen, _ = tune([cap], budget, tmp_path / "Deck.ini", ["low", "low-half"], repeat=1, progress=lines.append,
+                     budget_model="rx6800xt")
+    assert chosen.name == "low-half" and any("modelled on rx6800xt" in line for line in lines)

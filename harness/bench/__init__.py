@@ -145,6 +145,10 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
            "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | FLIP / off | SSIM "
            "| ambient share MAE | albedo MAE | Slices ms | total ms |",
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    boards = list(dict.fromkeys(b for r in records for b in r.get("modelled", {})))
+    if boards:  # modelled GPU time at 1080p (harness.isa.model): the slice pass and the whole technique
+        out[1] += "".join(f" {b} Slices ms (model) | {b} total ms (model) |" for b in boards)
+        out[2] += " --- | --- |" * len(boards)
 
     def mean(vals, f=statistics.mean):
         vals = [v for v in vals if v is not None]
@@ -159,7 +163,10 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
                    f"| {_f(e('final_flip'))} | {_f(_off_ratio(records, rows), 3)} | {_f(e('final_ssim'))} "
                    f"| {_f(e('ambient_share_mae'))} | {_f(e('albedo_mae'))} "
                    f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} "
-                   f"| {mean([r['total_ms'] for r in rows]):.2f} |")
+                   f"| {mean([r['total_ms'] for r in rows]):.2f} |"
+                   + "".join(f" {_f(mean([r['modelled'][b]['slices_ms'] for r in rows if 'modelled' in r]), 3)} "
+                             f"| {_f(mean([r['modelled'][b]['ms'] for r in rows if 'modelled' in r]), 3)} |"
+                             for b in boards))
     out.append("")
     return "\n".join(out)
 

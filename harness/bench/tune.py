@@ -21,11 +21,12 @@ OBJECTIVES = {"final": ("final_flip", "final FLIP"), "ao": ("ao_mae", "AO MAE")}
 
 def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[str] | None = None,
          repeat: int = 3, device: str = "auto", progress=print, settings_only: bool = False,
-         objective: str = "final") -> tuple[Config, list[dict]]:
+         objective: str = "final", budget_model: str | None = None) -> tuple[Config, list[dict]]:
     """The configuration with the lowest mean error within `budget_ms`: the final frame's HDR-FLIP against the
     reference frame (`objective` "final", what a player sees) or the AO buffer's error ("ao"); the costliest
     within the budget where the captures have no such reference. `settings_only`: write only the configuration
-    (a quality preset for any game), not the captures' depth and camera settings."""
+    (a quality preset for any game), not the captures' depth and camera settings. `budget_model`: a board of
+    harness.isa.model; the budget is then in its modelled milliseconds at 1080p, not this device's."""
     if objective not in OBJECTIVES:
         raise HarnessError(f"unknown objective {objective!r} ({', '.join(OBJECTIVES)})")
     key, label = OBJECTIVES[objective]
@@ -37,12 +38,23 @@ def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[
     if unknown:
         raise HarnessError(f"unknown configuration {unknown[0]!r} (`ssilvb bench --list` lists them)")
     configs = [table[n] for n in (candidates or CANDIDATES)]
-    records = run_bench(captures, configs, repeat, device, progress, skips=False)
+    if budget_model:
+        from ..isa import model
+        model.board(budget_model)
+    # The model needs what each capture let the effect skip (the bench's skip counters)
+    records = run_bench(captures, configs, repeat, device, progress, skips=budget_model is not None)
+    if budget_model:
+        from .modelled import add_modelled
+        add_modelled(records, configs, captures, [budget_model])
+
+    def cost(r):
+        return r["modelled"][budget_model]["ms"] if budget_model else r["total_ms"]
+    where = f"modelled on {budget_model} at 1080p" if budget_model else f"on {records[0]['device']}"
     summary = []
     for cfg in configs:
         rows = [r for r in records if r["config"] == cfg.name]
         errs = [r["error"][key] for r in rows if r["error"][key] is not None]
-        summary.append({"config": cfg, "ms": statistics.mean(r["total_ms"] for r in rows),
+        summary.append({"config": cfg, "ms": statistics.mean(cost(r) for r in rows),
                         "error": statistics.mean(errs) if len(errs) == len(rows) else None})
     fitting = [s for s in summary if s["ms"] <= budget_ms]
     for s in summary:
@@ -51,13 +63,13 @@ def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[
         progress(f"  {s['config'].name:12} {s['ms']:8.2f} ms  {err:22} {fits}")
     if not fitting:
         fastest = min(summary, key=lambda s: s["ms"])
-        raise HarnessError(f"no configuration fits {budget_ms:g} ms here; the fastest, {fastest['config'].name}, "
-                           f"takes {fastest['ms']:.2f} ms")
+        raise HarnessError(f"no configuration fits {budget_ms:g} ms {where}; the fastest, "
+                           f"{fastest['config'].name}, takes {fastest['ms']:.2f} ms")
     scored = [s for s in fitting if s["error"] is not None]
     best = min(scored, key=lambda s: s["error"]) if scored else max(fitting, key=lambda s: s["ms"])
     why = (f"lowest {label} ({best['error']:.4f}) of the {len(fitting)} configurations within {budget_ms:g} ms"
            if scored else f"the costliest within {budget_ms:g} ms (the captures have no reference for {label})")
-    progress(f"tune: chose {best['config'].name} ({best['ms']:.2f} ms on {records[0]['device']}): {why}")
+    progress(f"tune: chose {best['config'].name} ({best['ms']:.2f} ms {where}): {why}")
     write_preset(best["config"], None if settings_only else captures[0], out)
     return best["config"], summary
 

@@ -69,8 +69,10 @@ def _internal_representations(d, info) -> dict[str, str]:
             for r, b in zip(reps, buffers, strict=True) if r.isText}
 
 
-def pass_statistics(device: Device, effect, modules: dict, technique: str | None = None) -> list[dict]:
-    """Per pass of the technique, in order: {"pass", "pixel_shader", "targets" (render-target count),
+def pass_statistics(device: Device, effect, modules: dict, width: int, height: int,
+                    technique: str | None = None) -> list[dict]:
+    """Per pass of the technique, in order: {"pass", "pixel_shader", "targets" (render-target count), "width",
+    "height" (of its targets; the back buffer is width x height),
     "statistics" (the compiler's, by its names), "representations" (its texts, by name, e.g. "Assembly")},
     for the pixel shader's executable. The device must have been created with pipeline_statistics=True."""
     if not getattr(device, "statistics", False):
@@ -81,6 +83,8 @@ def pass_statistics(device: Device, effect, modules: dict, technique: str | None
         vert, frag = modules[("vert", decl.vertex_shader)], modules[("frag", decl.pixel_shader)]
         formats = ([FORMATS[BACKBUFFER_FORMAT].vk_format] if not decl.render_targets else
                    [FORMATS[effect.textures[n].format].vk_format for n in decl.render_targets])
+        first = effect.textures[decl.render_targets[0]] if decl.render_targets else None
+        size = (first.width, first.height) if first else (width, height)
         bindings, _, _ = reflect_bindings(decl.name, vert, frag)
         objects = []
         try:
@@ -106,6 +110,7 @@ def pass_statistics(device: Device, effect, modules: dict, technique: str | None
                 d, "vkGetPipelineExecutableStatisticsKHR", "VkPipelineExecutableStatisticKHR",
                 vk.VK_STRUCTURE_TYPE_PIPELINE_EXECUTABLE_STATISTIC_KHR, info)}
             out.append({"pass": decl.name, "pixel_shader": decl.pixel_shader, "targets": len(formats),
+                        "width": size[0], "height": size[1],
                         "subgroup_size": int(executables[index].subgroupSize),
                         "statistics": stats, "representations": _internal_representations(d, info)})
         finally:

@@ -92,6 +92,8 @@ class PassIsa:
     loops: list = field(default_factory=list)
     exports: int = 0                # distinct colour targets the shader exports to
     targets: int = 0
+    width: int = 0                  # of the pass's render targets
+    height: int = 0
 
 
 def _counts(mnemonics: list[str]) -> dict:
@@ -144,7 +146,8 @@ def pass_isa(raw: dict) -> PassIsa:
     mnemonics, loops, exports = parse_assembly(asm)
     p = PassIsa(raw["pass"], raw["pixel_shader"], s.get("SGPRs", 0), s.get("VGPRs", 0), s.get("Spilled SGPRs", 0),
                 s.get("Spilled VGPRs", 0), s.get("Code size", 0), s.get("Instructions", len(mnemonics)),
-                s.get("Subgroups per SIMD", 0), _counts(mnemonics), loops, len(exports), raw["targets"])
+                s.get("Subgroups per SIMD", 0), _counts(mnemonics), loops, len(exports), raw["targets"],
+                raw["width"], raw["height"])
     if asm and p.exports < p.targets:
         raise HarnessError(f"pass {p.name}: the compiled pixel shader exports to {p.exports} of its {p.targets} "
                            "render targets (the compiler dropped an output)")
@@ -200,7 +203,7 @@ def _worker() -> int:
                 raise Error(f"expected RADV's null device, got {dev.name}")
             for job in request["jobs"]:
                 c = compile_effect(job["effect"], job["width"], job["height"], job["definitions"], job["technique"])
-                raws = pass_statistics(dev, c.effect, c.modules, job["technique"])
+                raws = pass_statistics(dev, c.effect, c.modules, job["width"], job["height"], job["technique"])
                 configs[job["name"]] = [asdict(pass_isa(r)) for r in raws]
                 if request["asm_dir"]:
                     for r in raws:
