@@ -314,7 +314,12 @@ texture SSILVB_ColorTex : COLOR;
 texture SSILVB_DepthTex : DEPTH;
 // View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes),
 // with mips for far samples.
-texture _SSILVB_TEX(_ViewDepthTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = SSILVB_DEPTH_MIPS; };
+#if _SSILVB_DEPTH_FILTER == 1
+  #define _SSILVB_VIEW_DEPTH_MIPS 1 // full-resolution depth for every sample (SSILVB/Settings.fxh)
+#else
+  #define _SSILVB_VIEW_DEPTH_MIPS SSILVB_DEPTH_MIPS
+#endif
+texture _SSILVB_TEX(_ViewDepthTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = _SSILVB_VIEW_DEPTH_MIPS; };
 // View-space normal in xyz.
 texture _SSILVB_TEX(_NormalsTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 #if SSILVB_FEATURES >= 1

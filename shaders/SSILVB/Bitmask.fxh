@@ -116,7 +116,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float thickness = prm.thickness;
 #else
     // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big objects.
-    float thickness = max(prm.thickness, 0.1 * smp.position.z);
+    float thickness = max(prm.thickness, _SSILVB_THICKNESS_GROWTH * smp.position.z);
 #endif
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299

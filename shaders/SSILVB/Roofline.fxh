@@ -8,11 +8,11 @@
 
 #include "Settings.fxh"
 
-void SSILVB_FetchOnly(inout float fetched, float2 suv, float lod)
+void SSILVB_FetchOnly(inout float fetched, float2 suv, float lod, float radianceLod)
 {
     fetched += SSILVB_FetchViewZ(suv, lod);
 #if SSILVB_FEATURES >= 2
-    fetched += SSILVB_FetchNormal(suv).x + SSILVB_FetchRadiance(suv, lod).x;
+    fetched += SSILVB_FetchNormal(suv).x + SSILVB_FetchRadiance(suv, radianceLod).x;
 #endif
 }
 

@@ -223,4 +223,21 @@ float2 SSILVB_TexelCentre(float2 uv, float lod, float2 pixelSize)
     return (floor(uv * mipSize) + 0.5) / mipSize;
 }
 
+// The full-resolution texel at the centre of the mip-`lod` texel that `uv` falls in (_SSILVB_DEPTH_FILTER 1):
+// the centre lies on a corner between full-resolution texels, so take the one up and left of it, by a margin
+// that no rounding crosses.
+float2 SSILVB_CentreTexel(float2 uv, float lod, float2 pixelSize)
+{
+    float2 centre = SSILVB_TexelCentre(uv, lod, pixelSize) / pixelSize; // in full-resolution pixels
+    return (floor(centre - (lod > 0.0 ? 0.25 : 0.0)) + 0.5) * pixelSize;
+}
+
+// The radiance mip a sample reads: a far sample's light is the mean over its footprint, whichever depth it
+// reads (with SSILVB_DEPTH_MIPS 1, full-resolution depth and filtered light; with the default 5, the same level
+// as its depth).
+float SSILVB_RadianceLod(float dist)
+{
+    return floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, 4.0));
+}
+
 #endif // _SSILVB_SAMPLING_FXH

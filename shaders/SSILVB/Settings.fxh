@@ -48,9 +48,20 @@
 #ifndef _SSILVB_TECHNIQUE
   #define _SSILVB_TECHNIQUE SSILVB
 #endif
-// Thickness of a depth sample: 1 grows with distance, max(Thickness, 0.1 z) (default) | 0 constant (the paper).
+// Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper).
 #ifndef _SSILVB_THICKNESS_MODEL
   #define _SSILVB_THICKNESS_MODEL 1
+#endif
+// With _SSILVB_THICKNESS_MODEL 1: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
+#ifndef _SSILVB_THICKNESS_GROWTH
+  #define _SSILVB_THICKNESS_GROWTH 0.1
+#endif
+// What a far sample reads as depth: 0 the depth mips (SSILVB_DEPTH_MIPS levels, box-filtered by the runtime:
+// a thin object averaged with the wall behind it is a phantom occluder half-way between) | 1 full-resolution
+// depth at the centre of the coarse texel it falls in (a real surface; neighbouring pixels' samples still
+// share an address, and the view depth needs no mips).
+#ifndef _SSILVB_DEPTH_FILTER
+  #define _SSILVB_DEPTH_FILTER 0
 #endif
 // The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
 // fetches of samples that set no new sector; pixels whose radius covers no other pixel.

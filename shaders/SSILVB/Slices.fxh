@@ -81,7 +81,7 @@ float SSILVB_GGX(float NdotH, float alpha)
     return a2 / (SSILVB_PI * d * d + 1e-7);
 }
 
-// One depth sample at `suv` (a texel centre of mip `lod`), `dist` pixels along side `sgn` of slice s: what it
+// One depth sample at `suv` (a texel centre of depth mip `lod`), `dist` pixels along side `sgn` of slice s: what it
 // occludes, and the light it brings (gi, spec). Returns whether the slice is now fully occluded.
 bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
                    SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn)
@@ -115,7 +115,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
   #endif
     {
         float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), smp.w);
-        float3 L = SSILVB_FetchRadiance(suv, lod) * facing;
+        float3 L = SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist)) * facing;
         gi += light * L;
   #if SSILVB_FEATURES >= 3
         float alpha = max(prm.roughness * prm.roughness, 0.02);
@@ -156,9 +156,14 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             }
             // Coarser depth for far samples, read at the centre of its texel.
             float lod = SSILVB_DepthLod(dist);
+#if _SSILVB_DEPTH_FILTER == 1
+            suv = SSILVB_CentreTexel(suv, lod, prm.pixelSize);
+            lod = 0.0;
+#else
             suv = SSILVB_TexelCentre(suv, lod, prm.pixelSize);
+#endif
 #if _SSILVB_FETCH_ONLY
-            SSILVB_FetchOnly(fetched, suv, lod);
+            SSILVB_FetchOnly(fetched, suv, lod, SSILVB_RadianceLod(dist));
 #else
             if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
             {
