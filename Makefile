@@ -59,7 +59,7 @@ gpu-bench: deps
 # 3 to 25 minutes each on two cores, about 20 minutes for pole.
 CAPTURE_SCENES := border-light box-corner colour-room dark-scene demo-room emissive-patch fence grazing-far groove \
   open-sky pole stairs sun-no-ambient lamp-room night-street game-ao hdr-plaza holdout-alley holdout-atrium \
-  holdout-dusk-field holdout-market holdout-cellar
+  holdout-dusk-field holdout-market holdout-cellar columns shelves creases stairs-below
 NOISY_SCENES := emissive-patch open-sky grazing-far dark-scene night-street
 FAINT_SCENES := pole
 captures: venv

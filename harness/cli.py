@@ -54,7 +54,7 @@ def cmd_run(a) -> int:
     outs = _output_folders(caps, Path(a.out))
     for i, (cap, out) in enumerate(zip(caps, outs, strict=True), 1):
         res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
-                         validation=a.validation)
+                         validation=a.validation, include_dirs=_includes(a))
         write_outputs(res, out, a.effect)
         passes = "  ".join(f"{k} {v:.2f}" for k, v in res.pass_ms.items())
         over = sum(res.harness_ms.get(k, 0) for k in ("setup", "upload", "readback"))
@@ -63,6 +63,8 @@ def cmd_run(a) -> int:
               f"harness setup+upload+readback {over:.0f} ms, compile {res.harness_ms['compile']:.0f} ms -> {out}")
         for m in res.validation:
             print(f"  validation: {m}", file=sys.stderr)
+        for m in res.warnings:
+            print(f"  warning: {m}", file=sys.stderr)
     return 0
 
 
@@ -82,6 +84,18 @@ def _output_folders(caps: list, out: Path) -> list[Path]:
     return folders
 
 
+def _includes(a) -> list | None:
+    """--include DIR ...: the include search path after the effect's folder (ReShade's EffectSearchPaths);
+    None: the default (harness.run.default_include_dirs)."""
+    if not a.include:
+        return None
+    dirs = [Path(d) for d in a.include]
+    for d in dirs:
+        if not d.is_dir():
+            raise HarnessError(f"--include {d}: not a folder")
+    return dirs
+
+
 def cmd_compile(a) -> int:
     from .preset import read_preset
     from .run import collect_definitions, compile_effect
@@ -89,7 +103,7 @@ def cmd_compile(a) -> int:
     p = read_preset(a.preset) if a.preset else None
     defs = collect_definitions(w, h, None, p.definitions(Path(a.effect).name) if p else {},
                                _pairs(a.define, "-D"))
-    c = compile_effect(a.effect, w, h, defs, a.technique)
+    c = compile_effect(a.effect, w, h, defs, a.technique, _includes(a))
     tech = c.effect.technique(a.technique)
     print(f"{a.effect}: technique {tech.name}, {len(tech.passes)} passes "
           f"({'from cache' if c.cached else 'compiled'} in {c.compile_ms:.0f} ms)")
@@ -125,7 +139,12 @@ def cmd_bench(a) -> int:
         from .isa import model
         for b in a.model:
             model.board(b)  # an unknown board fails before an hour of benching
-    records = bench.run_bench(caps, configs, a.repeat, a.device, extras=extras)
+    done = _resumed(a, caps, configs) if a.resume else None
+
+    def save(records):  # each record as it is measured: an interrupted bench keeps them (--resume)
+        if a.json:
+            write_text(a.json, json.dumps(records, indent=1) + "\n")
+    records = bench.run_bench(caps, configs, a.repeat, a.device, extras=extras, done=done, on_record=save)
     if a.model:
         from .bench.modelled import add_modelled
         add_modelled(records, configs, caps, a.model)
@@ -140,6 +159,34 @@ def cmd_bench(a) -> int:
     if a.roofline:
         atomic_write(a.roofline, lambda tmp: bench.roofline_plot(records, tmp))
     return 0
+
+
+def _resumed(a, caps, configs) -> list[dict]:
+    """The records of an interrupted bench in --json, checked to belong to this bench (same commit)."""
+    import json
+
+    from .run import commit
+    if not a.json:
+        raise HarnessError("--resume needs --json FILE: the records of the interrupted bench")
+    path = Path(a.json)
+    if not path.is_file():
+        return []
+    try:
+        records = json.loads(path.read_text())
+        if not isinstance(records, list) or not all(isinstance(r, dict) and "capture" in r and "config" in r
+                                                     for r in records):
+            raise ValueError
+    except ValueError:
+        raise HarnessError(f"{path}: not a bench JSON (a list of records): cannot resume from it") from None
+    rev = commit()
+    other = {r.get("commit") for r in records} - {rev}
+    if other:
+        raise HarnessError(f"{path}: records from commit {', '.join(sorted(map(str, other)))}, this is {rev}: "
+                           "resuming would mix two versions (run without --resume)")
+    wanted = {(c.name, k.name) for c in caps for k in configs}
+    kept = [r for r in records if (r["capture"], r["config"]) in wanted]
+    print(f"bench: resuming: {len(kept)} of {len(wanted)} records already in {path}", file=sys.stderr)
+    return kept
 
 
 def cmd_stress(a) -> int:
@@ -352,6 +399,8 @@ def _add_run(sub, default_effect: str) -> None:
     r = sub.add_parser("run", help="run the effect over captures and write its outputs")
     r.add_argument("captures", nargs="*", help="capture folders (default: every capture under captures/)")
     r.add_argument("--effect", default=default_effect)
+    r.add_argument("--include", action="append", metavar="DIR",
+                   help="include search folder after the effect's own (ReShade's EffectSearchPaths), repeatable")
     r.add_argument("--preset", help="ReShadePreset.ini to apply")
     r.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE", help="preprocessor definition")
     r.add_argument("--set", action="append", metavar="UNIFORM=VALUE", help="uniform value")
@@ -365,6 +414,7 @@ def _add_run(sub, default_effect: str) -> None:
 def _add_compile(sub, default_effect: str) -> None:
     c = sub.add_parser("compile", help="compile every pass and print its modules")
     c.add_argument("--effect", default=default_effect)
+    c.add_argument("--include", action="append", metavar="DIR", help="include search folder, repeatable")
     c.add_argument("--preset")
     c.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE")
     c.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
@@ -378,7 +428,9 @@ def _add_bench(sub) -> None:
                    help="capture folders (default: every capture under captures/ with references)")
     b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
     b.add_argument("--repeat", type=_positive, default=5, help="timed runs per configuration after one warm-up")
-    b.add_argument("--json", help="write the records as JSON")
+    b.add_argument("--json", help="write the records as JSON (as each is measured)")
+    b.add_argument("--resume", action="store_true",
+                   help="keep the records already in --json (an interrupted bench of this commit) and run the rest")
     b.add_argument("--markdown", help="write the tables as Markdown")
     b.add_argument("--plot", help="write the Pareto plot (PNG)")
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
@@ -510,6 +562,7 @@ def main(argv=None) -> int:
         print(f"ssilvb: error: {e}", file=sys.stderr)
         return EXIT_ERROR
     except KeyboardInterrupt:
+        print("ssilvb: interrupted (outputs already written are complete; none is half-written)", file=sys.stderr)
         return 130
 
 

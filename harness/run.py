@@ -14,8 +14,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
+import shutil
 import statistics
 import subprocess
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -24,7 +27,7 @@ import numpy as np
 
 from . import fx
 from .capture import Capture
-from .errors import PresetError
+from .errors import HarnessError, PresetError
 from .gpu import Device, EffectRunner
 from .io import write_image, write_text
 from .preset import read_preset
@@ -60,6 +63,8 @@ class RunResult:
     input: np.ndarray | None = field(default=None, repr=False)  # the capture's colour, as presented
     declared: dict = field(default_factory=dict)  # the effect's results: name -> (texture, channels)
     views: dict = field(default_factory=dict)     # the effect's debug views: name -> (uniform, value)
+    sources: dict = field(default_factory=dict)   # {"definitions": {name: where}, "uniforms": {name: where}}
+    warnings: list = field(default_factory=list)  # where a preset and the capture disagree
 
     def result(self, name: str) -> np.ndarray | None:
         """A result the effect declares (`output = "name:channels"` on a texture), e.g. "ao" or "indirect":
@@ -80,18 +85,66 @@ class RunResult:
 
 
 def collect_definitions(width: int, height: int, capture: Capture | None, preset_defs: dict,
-                        defines: dict, modern_host: bool = True) -> dict[str, str]:
-    """ReShade's macros < capture depth settings (global, as in ReShade.ini) < preset < explicit -D."""
+                        defines: dict, modern_host: bool = True, sources: dict | None = None,
+                        preset_name: str = "the preset") -> dict[str, str]:
+    """ReShade's macros < capture depth settings (global, as in ReShade.ini) < preset < explicit -D: the order
+    ReShade applies them in (a preset's PreprocessorDefinitions override the global ones). `sources`, when
+    given, receives where each definition came from."""
+    src = {} if sources is None else sources
     defs = fx.reshade_macros(width, height, 8 if modern_host else None)
+    src.update(dict.fromkeys(defs, "ReShade"))
     if capture is not None:
         if capture.colour_encoding == "linear":  # an HDR back buffer: scRGB, 16-bit float (ReShade 5+)
             defs["BUFFER_COLOR_SPACE"] = "2"
             if modern_host:
                 defs["BUFFER_COLOR_BIT_DEPTH"] = "16"
-        defs.update(capture.definitions())
+        cap = capture.definitions()
+        defs.update(cap)
+        src.update(dict.fromkeys(cap, "capture (global depth settings)"))
     defs.update(preset_defs)
+    src.update(dict.fromkeys(preset_defs, preset_name))
     defs.update({k: str(v) for k, v in defines.items()})
+    src.update(dict.fromkeys(defines, "-D"))
     return defs
+
+
+_DEPTH_WARNING = ("{preset} sets {name}={value} over the capture's {own}: as in ReShade, where a preset's "
+                  "definitions override the global ones (ReShade.ini), the preset's wins, and the depth may be read "
+                  "wrongly")
+_CAMERA_WARNING = ("{where} sets {name}={value}, the capture's {key} says {own}: the capture's wins (it measured the "
+                   "frame); pass --set {name}=... to override it")
+
+
+def precedence_warnings(capture: Capture | None, preset_defs: dict, preset_values: dict, effect: fx.Effect,
+                        preset_name: str = "the preset") -> list[str]:
+    """Where a preset contradicts the capture: depth settings it overrides, camera values it cannot."""
+    if capture is None:
+        return []
+    out = []
+    own = capture.definitions()
+    for name, value in preset_defs.items():
+        if name in own and str(value) != own[name]:
+            out.append(_DEPTH_WARNING.format(preset=preset_name, name=name, value=value, own=own[name]))
+    meta = capture.values()
+    for name, (text, where) in preset_values.items():
+        u = effect.uniforms.get(name)
+        key = u.annotations.get("capture") if u is not None else None
+        if isinstance(key, str) and key in meta:
+            try:
+                same = all(abs(float(x) - float(meta[key])) <= 1e-6 * max(1.0, abs(float(meta[key])))
+                           for x in str(text).split(","))
+            except ValueError:
+                same = False
+            if not same:
+                out.append(_CAMERA_WARNING.format(where=where, name=name, value=text, key=key, own=meta[key]))
+    return out
+
+
+def default_include_dirs(effect_path: str | Path) -> list[Path]:
+    """The include search path of an effect when none is given: shaders/ for this repository's own effects
+    (the baselines include SSILVB.fx from there), none for an effect anywhere else."""
+    path = Path(effect_path).resolve()
+    return list(INCLUDE_DIRS) if any(path.is_relative_to(d.resolve()) for d in INCLUDE_DIRS) else []
 
 
 _COMPILED: dict = {}  # (effect, definitions, technique, include dirs, sources' fingerprint) -> Compiled
@@ -102,13 +155,15 @@ def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, 
                    definitions: dict | None = None, technique: str | None = None,
                    include_dirs: list | None = None) -> Compiled:
     """Preprocess, parse and compile every entry point of a technique (SPIR-V cached on disk). Includes resolve
-    against the effect's folder, then `include_dirs` (default: this repository's shaders/). Within one process
+    against the including file's folder, the effect's, then `include_dirs` (ReShade's EffectSearchPaths; by
+    default this repository's shaders/ for an effect inside it, and nothing else for any other: a copy of an
+    effect without its headers does not compile against the repository's). Within one process
     the whole result is reused while the definitions and every source file (by size and modification time)
     are unchanged: the bench and stress run one effect over many captures, and preprocessing alone took
     about 50 ms per run."""
     t0 = time.perf_counter()
     defs = definitions if definitions is not None else fx.reshade_macros(width, height)
-    dirs = INCLUDE_DIRS if include_dirs is None else include_dirs
+    dirs = default_include_dirs(effect_path) if include_dirs is None else include_dirs
     path = Path(effect_path).resolve()
     key = (str(path), tuple(sorted(defs.items())), technique, tuple(str(d) for d in dirs),
            fx.source_fingerprint(dict.fromkeys(Path(d).resolve() for d in (path.parent, *dirs)))
@@ -165,9 +220,13 @@ def parse_uniform_value(u: fx.Uniform, text: str, where: str) -> list:
 
 
 def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: dict,
-                     values: dict) -> dict[str, list]:
-    """Uniform values: .fx defaults < preset < capture metadata (`capture = "key"`) < explicit values."""
+                     values: dict, sources: dict | None = None) -> dict[str, list]:
+    """Uniform values: .fx defaults < preset < capture metadata (`capture = "key"`: what the capture measured,
+    its camera and the radius its references were made with) < explicit values. `sources`, when given,
+    receives where each value came from."""
+    src = {} if sources is None else sources
     out = {name: list(u.default) for name, u in effect.uniforms.items()}
+    src.update(dict.fromkeys(out, "the effect's default"))
 
     def apply(name, text, where):
         u = effect.uniforms.get(name)
@@ -177,6 +236,7 @@ def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: 
         if u.source:
             raise PresetError(f"{where}: {name} is fed by the runtime (source = {u.source!r})")
         out[name] = parse_uniform_value(u, text, where)
+        src[name] = where
 
     for name, (text, where) in preset_values.items():
         apply(name, text, where)
@@ -186,6 +246,7 @@ def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: 
             key = u.annotations.get("capture")
             if isinstance(key, str) and key in meta:
                 out[name] = [meta[key]] * u.size
+                src[name] = f"capture ({key})"
     for name, text in values.items():
         apply(name, text, "--set")
     return out
@@ -194,15 +255,22 @@ def resolve_uniforms(effect: fx.Effect, capture: Capture | None, preset_values: 
 def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, preset: str | Path | None = None,
                defines: dict | None = None, uniforms: dict | None = None, device: str | Device = "auto",
                repeat: int = 3, warmup: int = 1, read: bool = True, validation: bool = False,
-               modern_host: bool = True, technique: str | None = None) -> RunResult:
+               modern_host: bool = True, technique: str | None = None,
+               include_dirs: list | None = None) -> RunResult:
     """Run the effect's technique over one capture. `device` is a kind ("auto", "cpu", "gpu") or an open
-    Device (reused across calls: its validation messages accumulate in Device.messages)."""
+    Device (reused across calls: its validation messages accumulate in Device.messages). `include_dirs`: the
+    include search path after the effect's own folder (compile_effect)."""
     p = read_preset(preset) if preset else None
     effect_name = Path(effect_path).name
-    defs = collect_definitions(capture.width, capture.height, capture,
-                               p.definitions(effect_name) if p else {}, defines or {}, modern_host)
-    compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique)
-    values = resolve_uniforms(compiled.effect, capture, p.uniforms(effect_name) if p else {}, uniforms or {})
+    def_sources, uniform_sources = {}, {}
+    preset_defs, preset_values = (p.definitions(effect_name), p.uniforms(effect_name)) if p else ({}, {})
+    defs = collect_definitions(capture.width, capture.height, capture, preset_defs, defines or {}, modern_host,
+                               def_sources, str(preset))
+    compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique, include_dirs)
+    values = resolve_uniforms(compiled.effect, capture, preset_values, uniforms or {}, uniform_sources)
+    warnings = precedence_warnings(capture, {k: v for k, v in preset_defs.items() if k not in (defines or {})},
+                                   {k: v for k, v in preset_values.items() if k not in (uniforms or {})},
+                                   compiled.effect, str(preset))
     own = not isinstance(device, Device)
     dev = Device(device, validation=validation) if own else device
     n_messages = len(dev.messages)
@@ -227,7 +295,8 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
             harness_ms["readback"] = (time.perf_counter() - t0) * 1e3
         result = RunResult(capture.name, dev.describe(), defs, values, timings, outputs, harness_ms,
                            list(dev.messages[n_messages:]), capture.colour, compiled.effect.outputs(),
-                           compiled.effect.views())
+                           compiled.effect.views(), {"definitions": def_sources, "uniforms": uniform_sources},
+                           warnings)
     finally:
         if own:
             dev.close()
@@ -281,8 +350,30 @@ def commit() -> str:
 
 def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> list[Path]:
     """`final.exr`, `final.png`, one EXR per render target (named after the texture), `input.png` (the
-    capture's colour, to put next to the output), and `run.json`."""
+    capture's colour, to put next to the output), and `run.json`. Written into a temporary folder beside
+    `folder`, which then replaces it whole: an interrupted run leaves the previous outputs as they were, and
+    no output of an earlier run (other definitions, other targets) survives beside the new ones."""
     folder = Path(folder)
+    if folder.exists() and not folder.is_dir():
+        raise HarnessError(f"{folder} exists and is not a folder: it cannot take the outputs")
+    folder.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{folder.name}.", suffix=".partial", dir=folder.parent))
+    try:
+        names = _write_output_files(result, tmp, effect_path)
+        old = None
+        if folder.exists():
+            old = folder.with_name(f".{folder.name}.{os.getpid()}.old")
+            folder.rename(old)
+        tmp.rename(folder)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return [folder / n for n in names]
+
+
+def _write_output_files(result: RunResult, folder: Path, effect_path: str | Path) -> list[str]:
     written = []
     if result.input is not None:
         p = folder / "input.png"
@@ -305,8 +396,9 @@ def write_outputs(result: RunResult, folder: Path, effect_path: str | Path) -> l
                     "gpu_ms_max": max(t[k] for t in result.timings)} for k, v in pass_ms.items()],
         "total_gpu_ms_median": statistics.median(totals), "timed_runs": len(result.timings),
         "harness_ms": result.harness_ms, "definitions": result.definitions, "uniforms": result.uniforms,
+        "sources": result.sources, "warnings": result.warnings,
     }
     p = folder / "run.json"
     write_text(p, json.dumps(info, indent=2) + "\n")
     written.append(p)
-    return written
+    return [w.name for w in written]

@@ -139,3 +139,33 @@ def test_gpu_bench_refuses_without_a_gpu(tmp_path, capsys):
         pytest.skip("a GPU is present: make gpu-bench would run, not refuse")
     assert gpu.main(["--out", str(tmp_path)]) == 2
     assert "no GPU" in capsys.readouterr().err and not list(tmp_path.iterdir())
+
+
+def test_an_interrupted_bench_keeps_its_records_and_resumes(tmp_path, capsys, monkeypatch):
+    import json
+
+    import harness.bench as bench
+    from harness.cli import main
+    out = tmp_path / "b.json"
+    args = ["bench", str(REPO / "captures" / "open-sky"), "--configs", "low", "low-half", "--repeat", "1",
+            "--json", str(out)]
+    real, calls = bench.run_effect, []
+
+    def interrupt_second(cap, effect, preset, defines, uniforms, *a, **k):
+        calls.append(uniforms)
+        if len(calls) > 4:  # the first record (its run, the skip counters, the two estimate views), then stop
+            raise KeyboardInterrupt
+        return real(cap, effect, preset, defines, uniforms, *a, **k)
+    monkeypatch.setattr(bench, "run_effect", interrupt_second)
+    assert main(args) == 130
+    first = json.loads(out.read_text())
+    assert [r["config"] for r in first] == ["low"]
+    monkeypatch.setattr(bench, "run_effect", real)
+    assert main([*args, "--resume"]) == 0
+    assert "resuming: 1 of 2" in capsys.readouterr().err
+    done = json.loads(out.read_text())
+    assert [r["config"] for r in done] == ["low", "low-half"] and done[0] == first[0]
+    stale = [{**done[0], "commit": "0000000"}]
+    out.write_text(json.dumps(stale))
+    assert main([*args, "--resume"]) == 2
+    assert "resuming would mix two versions" in capsys.readouterr().err

@@ -139,3 +139,62 @@ def test_repeat_must_be_at_least_one(verb, capsys):
     with pytest.raises(SystemExit) as e:
         main([verb[0], str(REPO / "captures" / "groove"), *verb[1:], "--repeat", "0"])
     assert e.value.code == 2 and "at least 1" in capsys.readouterr().err
+
+
+def test_a_rerun_replaces_the_output_folder_whole_and_an_interrupted_one_leaves_it(tmp_path, capsys, monkeypatch):
+    cap = str(REPO / "captures" / "open-sky")
+    assert main(["run", cap, "--out", str(tmp_path), "--repeat", "1", "-D", "SSILVB_DEBUG=1"]) == 0
+    d = tmp_path / "open-sky"
+    assert (d / "SSILVB_SlicesDebugTex.exr").is_file()
+    assert main(["run", cap, "--out", str(tmp_path), "--repeat", "1"]) == 0
+    assert not (d / "SSILVB_SlicesDebugTex.exr").exists()  # no stale output of the run with other definitions
+    before = {p.name: p.read_bytes() for p in d.iterdir()}
+    import harness.run as run
+
+    calls = []
+
+    def interrupted(path, data, *a, **k):
+        calls.append(path)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(path, data, *a, **k)
+    real = run.write_image
+    monkeypatch.setattr(run, "write_image", interrupted)
+    assert main(["run", cap, "--out", str(tmp_path), "--repeat", "1", "--set", "SSILVB_DebugView=3"]) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in d.iterdir()} == before  # the previous outputs, as they were
+    assert [p.name for p in tmp_path.iterdir()] == ["open-sky"]  # no partial folder left behind
+
+
+def test_a_copy_of_the_effect_without_its_headers_does_not_compile_against_the_repositorys(tmp_path, capsys):
+    import shutil
+    shutil.copy(REPO / "shaders" / "SSILVB.fx", tmp_path / "SSILVB.fx")
+    assert main(["compile", "--effect", str(tmp_path / "SSILVB.fx"), "--size", "64x32"]) == 2
+    assert f"{tmp_path / 'SSILVB.fx'}:" in capsys.readouterr().err  # names the file and line of the #include
+    assert main(["compile", "--effect", str(tmp_path / "SSILVB.fx"), "--size", "64x32",
+                 "--include", str(REPO / "shaders")]) == 0  # given the headers' folder, as ReShade's search path
+    shutil.copytree(REPO / "shaders" / "SSILVB", tmp_path / "SSILVB")
+    assert main(["compile", "--effect", str(tmp_path / "SSILVB.fx"), "--size", "64x32"]) == 0
+    assert main(["compile", "--include", str(tmp_path / "nope")]) == 2
+
+
+def test_precedence_is_printed_and_recorded(tmp_path, capsys):
+    """Definitions: ReShade < capture (global) < preset < -D, as ReShade applies a preset over ReShade.ini;
+    uniforms: default < preset < capture (what it measured) < --set. Conflicts are warned about."""
+    rc = main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "1",
+               "--preset", str(REPO / "presets" / "Template-OpenGL.ini"), "--set", "SSILVB_NearPlane=0.2"])
+    err = capsys.readouterr().err
+    assert rc == 0
+    assert "sets RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN=1 over the capture's 0" in err
+    assert "sets SSILVB_FovY=70.000000, the capture's fov_y_degrees says 60.0: the capture's wins" in err
+    assert "SSILVB_NearPlane=0.050000" not in err  # --set decided it: nothing to warn about
+    info = json.loads((tmp_path / "demo-room" / "run.json").read_text())
+    d, u = info["sources"]["definitions"], info["sources"]["uniforms"]
+    assert d["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"].endswith("Template-OpenGL.ini") and d["BUFFER_WIDTH"] == "ReShade"
+    assert info["definitions"]["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"] == "1"
+    assert u["SSILVB_FovY"] == "capture (fov_y_degrees)" and u["SSILVB_NearPlane"] == "--set"
+    assert u["SSILVB_Quality"] == f"{REPO / 'presets' / 'Template-OpenGL.ini'}:8" and \
+        u["SSILVB_Albedo"] == "the effect's default"
+    assert info["uniforms"]["SSILVB_NearPlane"] == [0.2] and len(info["warnings"]) >= 2
+    assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "1"]) == 0
+    assert "warning" not in capsys.readouterr().err

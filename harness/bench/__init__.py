@@ -8,6 +8,7 @@ measured in a second, untimed run compiled with SSILVB_DEBUG 1.
 from __future__ import annotations
 
 import statistics
+import time
 
 import numpy as np
 
@@ -94,16 +95,25 @@ def _near(cap: Capture, res) -> dict:
 
 
 def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, device: str = "auto",
-              progress=print, skips: bool = True, extras: dict | None = None) -> list[dict]:
+              progress=print, skips: bool = True, extras: dict | None = None, done: list[dict] | None = None,
+              on_record=None) -> list[dict]:
     """One record per (capture, configuration). `extras`, when given, receives figures outside the record
-    schema, by (capture, configuration): the indirect-light error against the within-radius reference."""
+    schema, by (capture, configuration): the indirect-light error against the within-radius reference.
+    `done`: records of an interrupted bench to keep (their pairs are not run again); `on_record(records)` is
+    called after each new record, so that a caller can save what is measured as it is."""
     records = []
     rev = commit()
     cache: dict = {}
+    kept = {(r["capture"], r["config"]): r for r in done or []}
+    t_start, n_new = time.perf_counter(), 0
     with Device(device) as dev:
         total = len(captures) * len(configs)
+        todo = sum((c.name, k.name) not in kept for c in captures for k in configs)
         for ci, cap in enumerate(captures):
             for ki, cfg in enumerate(configs):
+                if (cap.name, cfg.name) in kept:
+                    records.append(kept[(cap.name, cfg.name)])
+                    continue
                 res = run_effect(cap, cfg.effect, cfg.preset, cfg.defines, cfg.uniforms, dev, repeat=repeat,
                                  warmup=1)
                 totals = res.total_ms
@@ -118,11 +128,20 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                 records.append(rec)
                 if extras is not None:
                     extras[(cap.name, cfg.name)] = _near(cap, res)
+                if on_record is not None:
+                    on_record(records)
+                n_new += 1
+                left = (time.perf_counter() - t_start) / n_new * (todo - n_new)
                 e = rec["error"]["ao_mae"]
                 progress(f"[{ci * len(configs) + ki + 1}/{total}] {cap.name} {cfg.name}: "
                          f"{rec['total_ms']:.2f} ms (min {rec['total_ms_min']:.2f}, max {rec['total_ms_max']:.2f})"
-                         + (f", AO MAE {e:.4f}" if e is not None else ""))
+                         + (f", AO MAE {e:.4f}" if e is not None else "")
+                         + (f"; about {_duration(left)} left" if n_new < todo else ""))
     return records
+
+
+def _duration(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
 
 
 def _off_ratio(records: list[dict], rows: list[dict]) -> float | None:

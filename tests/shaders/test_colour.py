@@ -11,6 +11,7 @@ import pytest
 from harness import Capture, run_effect
 
 EFFECT = Path(__file__).resolve().parent.parent / "data" / "colour.fx"
+SHADERS = [Path(__file__).resolve().parent.parent.parent / "shaders"]  # its include search path, as a user sets one
 
 
 def frame(signal: np.ndarray) -> Capture:
@@ -30,7 +31,8 @@ def signals() -> np.ndarray:
 
 
 def run(signal: np.ndarray, space: int, **kw):
-    return run_effect(frame(signal), EFFECT, repeat=1, warmup=0, defines={"BUFFER_COLOR_SPACE": str(space)}, **kw)
+    return run_effect(frame(signal), EFFECT, repeat=1, warmup=0, defines={"BUFFER_COLOR_SPACE": str(space)},
+                      include_dirs=SHADERS, **kw)
 
 
 @pytest.mark.parametrize("space", [1, 2, 3, 4])
@@ -63,7 +65,8 @@ def test_hdr10_and_hlg_decode_known_colours(gpu):
 def test_host_is_detected_from_the_reshade_version(gpu, reshade, bit_depth, modern):
     """countbits arrived in ReShade 5.0; ReShade 4.4-4.9 define BUFFER_COLOR_BIT_DEPTH without it, vkBasalt's
     compiler neither. The shim and countbits agree."""
-    res = run_effect(frame(signals()), EFFECT, repeat=1, warmup=0, device=gpu, modern_host=bit_depth is not None,
+    res = run_effect(frame(signals()), EFFECT, repeat=1, warmup=0, device=gpu, include_dirs=SHADERS,
+                     modern_host=bit_depth is not None,
                      defines={"__RESHADE__": str(reshade)})
     assert res.outputs["Macros"][0, 0, 0] == modern
     assert res.outputs["Macros"][0, 0, 2] == 8

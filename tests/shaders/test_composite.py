@@ -39,7 +39,7 @@ def oracle_inputs(cap, folder):
 def test_the_composite_reproduces_the_reference_frame(gpu, tmp_path, cap):
     shutil.copy(ORACLE, tmp_path / ORACLE.name)
     oracle_inputs(cap, tmp_path)
-    res = run_effect(cap, tmp_path / ORACLE.name, device=gpu, repeat=1, warmup=0)
+    res = run_effect(cap, tmp_path / ORACLE.name, device=gpu, repeat=1, warmup=0, include_dirs=[REPO / "shaders"])
     out = res.outputs["final"][..., :3]
     out = to_linear(out) if cap.colour_encoding == "srgb" else out
     ref = cap.references["final"]
