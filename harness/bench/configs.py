@@ -61,8 +61,9 @@ _FAMILIES = [
     ("<q>-classic", "all", DEFAULT_EFFECT, {}, {"SSILVB_Composite": "1"},
      "the classic composite: the frame times the occlusion plus a bounce in the frame's colour"),
     ("<q>-mips-1", "all", DEFAULT_EFFECT, {"SSILVB_DEPTH_MIPS": "1"}, {}, "full-resolution depth for every sample"),
-    ("<q>-point", "all", DEFAULT_EFFECT, {"_SSILVB_DEPTH_FILTER": "1"}, {},
-     "far samples read full-resolution depth at the centre of their coarse texel (no box-filtered mips)"),
+    ("<q>-boxmips", "all", DEFAULT_EFFECT, {"_SSILVB_DEPTH_FILTER": "0"}, {},
+     "far samples read the runtime's box-filtered depth mips (the default reads full-resolution depth at the "
+     "centre of their coarse texel)"),
     ("ao-<q>", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0"}, {}, "AO only, against gtao-<q>"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
@@ -111,8 +112,8 @@ def _configs_list() -> list[Config]:
     dense = {"SSILVB_Quality": custom, "SSILVB_CustomSlices": "16", "SSILVB_CustomSteps": "32",
              "SSILVB_CustomFarSteps": "16"}
     out.append(Config("dense", uniforms=dense, doc="16 slices x 32 steps (+16 far): what the bitmask converges to"))
-    out.append(Config("dense-point", defines={"_SSILVB_DEPTH_FILTER": "1"}, uniforms=dense,
-                      doc="dense with far samples reading full-resolution depth at their coarse texel's centre"))
+    out.append(Config("dense-boxmips", defines={"_SSILVB_DEPTH_FILTER": "0"}, uniforms=dense,
+                      doc="dense with far samples reading the box-filtered depth mips"))
     out.append(Config("dense-mips-1", defines={"SSILVB_DEPTH_MIPS": "1"}, uniforms=dense,
                       doc="dense with full-resolution depth for every sample"))
     out.append(Config("off", uniforms={"SSILVB_AOStrength": "0", "SSILVB_IndirectStrength": "0"},

@@ -24,7 +24,9 @@
 #ifndef SSILVB_HALF_RES
   #define SSILVB_HALF_RES 0
 #endif
-// 1-8: mip levels of view depth; samples far from the pixel read coarser ones (less bandwidth).
+// 1-8: levels of the grid far samples snap to: a sample 2^(3 + k) pixels away reads the depth at the centre of
+// its texel of level k, so that neighbouring pixels' samples share addresses (less bandwidth); 1: every
+// sample reads its own texel.
 #ifndef SSILVB_DEPTH_MIPS
   #define SSILVB_DEPTH_MIPS 5
 #endif
@@ -56,12 +58,13 @@
 #ifndef _SSILVB_THICKNESS_GROWTH
   #define _SSILVB_THICKNESS_GROWTH 0.1
 #endif
-// What a far sample reads as depth: 0 the depth mips (SSILVB_DEPTH_MIPS levels, box-filtered by the runtime:
-// a thin object averaged with the wall behind it is a phantom occluder half-way between) | 1 full-resolution
-// depth at the centre of the coarse texel it falls in (a real surface; neighbouring pixels' samples still
-// share an address, and the view depth needs no mips).
+// What a far sample reads as depth: 1 full-resolution depth at the centre of the coarse texel (of the
+// SSILVB_DEPTH_MIPS levels) it falls in (default: a real surface; neighbouring pixels' samples still share an
+// address, and the view depth needs no mips) | 0 the depth mips, box-filtered by the runtime: a thin object
+// averaged with the wall behind it is a phantom occluder half-way between, and AO error rose with the sample
+// count on thin geometry (README, "Depth for far samples").
 #ifndef _SSILVB_DEPTH_FILTER
-  #define _SSILVB_DEPTH_FILTER 0
+  #define _SSILVB_DEPTH_FILTER 1
 #endif
 // The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
 // fetches of samples that set no new sector; pixels whose radius covers no other pixel.
