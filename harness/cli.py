@@ -52,6 +52,7 @@ def cmd_run(a) -> int:
     defines, values = _pairs(a.define, "-D"), _pairs(a.set, "--set")
     caps = [load_capture(f) for f in folders]  # every capture checked before any output is written
     outs = _output_folders(caps, Path(a.out))
+    reported = 0
     for i, (cap, out) in enumerate(zip(caps, outs, strict=True), 1):
         res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
                          validation=a.validation, include_dirs=_includes(a))
@@ -63,8 +64,12 @@ def cmd_run(a) -> int:
               f"harness setup+upload+readback {over:.0f} ms, compile {res.harness_ms['compile']:.0f} ms -> {out}")
         for m in res.validation:
             print(f"  validation: {m}", file=sys.stderr)
+        reported += len(res.validation)
         for m in res.warnings:
             print(f"  warning: {m}", file=sys.stderr)
+    if reported:  # the layer found the effect or the harness doing something Vulkan forbids
+        print(f"ssilvb: the validation layer reported {reported} message(s)", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -194,6 +199,9 @@ def cmd_stress(a) -> int:
     cases = stress.quick_cases() if a.quick else stress.full_cases()
     if a.only:
         cases = [c for c in cases if any(o in c.name for o in a.only)]
+        if not cases:
+            raise HarnessError(f"--only {' '.join(a.only)}: no stress case matches (--only takes parts of case "
+                               "names; run without it to see them all)")
     results = stress.run_stress(cases, Path(a.out), a.device)
     failed = [r for r in results if r[1]]
     checks = stress.CHECKS["n"]

@@ -11,6 +11,7 @@ place (or adds it to its section) and formats it as ReShade does.
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,7 +43,7 @@ class Preset:
     def uniforms(self, effect_file: str) -> dict[str, tuple[str, str]]:
         """Uniform name -> (raw value, 'file:line') from the effect's section."""
         return {k: (v, f"{self.path}:{n}") for k, (v, n) in self.sections.get(effect_file, {}).items()
-                if k != "PreprocessorDefinitions"}
+                if k != "PreprocessorDefinitions" and not _HOTKEY.fullmatch(f"{k}={v}")}
 
     # writing ---------------------------------------------------------------------------------------------------
     def set(self, section: str | None, key: str, value) -> None:
@@ -93,6 +94,10 @@ def format_value(value) -> str:
     return str(value)
 
 
+# A uniform's hotkey as ReShade writes it: KeyNAME=keycode,ctrl,shift,alt (not a value of the uniform)
+_HOTKEY = re.compile(r"Key\w+=\s*\d+\s*,\s*\d+\s*,\s*\d+\s*,\s*\d+\s*")
+
+
 def _split_definitions(value: str, where: str) -> dict[str, str]:
     out = {}
     for item in value.split(","):
@@ -126,7 +131,7 @@ def read_preset(path: str | Path) -> Preset:
         raise PresetError(f"{path}: not UTF-8 text ({e})") from None
     preset = Preset(str(path), newline="\r\n" if "\r\n" in raw else "\n", bom=raw.startswith("\ufeff"))
     text = raw[1:] if preset.bom else raw
-    body = text.split(preset.newline)
+    body = re.split(r"\r?\n", text)  # mixed line ends (an editor's LF in a CRLF file) are still lines
     preset.final_newline = body[-1] == ""
     if preset.final_newline:
         body.pop()
@@ -134,7 +139,7 @@ def read_preset(path: str | Path) -> Preset:
     for n, line in enumerate(body, 1):
         s = line.strip()
         key = None
-        if s and not s.startswith(("#", ";")):
+        if s and not s.startswith(("#", ";", "//")):
             if s.startswith("["):
                 if not s.endswith("]") or len(s) < 3:
                     raise PresetError(f"{path}:{n}: malformed section header {s!r}")

@@ -198,3 +198,48 @@ def test_precedence_is_printed_and_recorded(tmp_path, capsys):
     assert info["uniforms"]["SSILVB_NearPlane"] == [0.2] and len(info["warnings"]) >= 2
     assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "1"]) == 0
     assert "warning" not in capsys.readouterr().err
+
+
+def test_input_reshade_itself_writes_is_read(tmp_path, capsys):
+    """A preset with a byte order mark, CRLF and LF mixed, // comments and a uniform's hotkey; an effect with a
+    byte order mark and a #pragma message."""
+    preset = tmp_path / "Game.ini"
+    preset.write_bytes(b"\xef\xbb\xbfTechniques=SSILVB@SSILVB.fx\r\n// saved by ReShade\nPreprocessorDefinitions="
+                       b"SSILVB_DEBUG=0\r\n\r\n[SSILVB.fx]\nKeySSILVB_DebugView=0,0,0,0\r\nSSILVB_Quality=2\n")
+    assert main(["run", str(REPO / "captures" / "open-sky"), "--preset", str(preset), "--out", str(tmp_path / "o"),
+                 "--repeat", "1"]) == 0
+    info = json.loads((tmp_path / "o" / "open-sky" / "run.json").read_text())
+    assert info["uniforms"]["SSILVB_Quality"] == [2] and info["definitions"]["SSILVB_DEBUG"] == "0"
+    fx = tmp_path / "bom.fx"
+    fx.write_bytes(b"\xef\xbb\xbf#pragma message \"building\"\n" + (REPO / "tests" / "data" / "generic.fx").read_bytes())
+    assert main(["compile", "--effect", str(fx), "--size", "64x32"]) == 0
+
+
+def test_more_bad_input_is_one_clear_line(tmp_path, capsys, monkeypatch):
+    import time
+    me = tmp_path / "self.fx"
+    me.write_text('#include "self.fx"\n')
+    t0 = time.perf_counter()
+    assert main(["compile", "--effect", str(me)]) == 2
+    assert "#include cycle without an include guard: self.fx -> self.fx" in capsys.readouterr().err
+    assert time.perf_counter() - t0 < 10  # at once, not after the preprocessor's timeout
+    assert main(["stress", "--only", "NOSUCH"]) == 2
+    assert "no stress case matches" in capsys.readouterr().err
+    assert main(["capture", "render", "pole", "--spp", "0", "--out", str(tmp_path / "x")]) == 2
+    assert "--spp must be the square of an even number" in capsys.readouterr().err
+    (tmp_path / "exists").mkdir()
+    t0 = time.perf_counter()
+    assert main(["capture", "render", "pole", "--size", "32x18", "--spp", "4", "--out", str(tmp_path / "exists")]) == 2
+    assert "already exists (pass --overwrite" in capsys.readouterr().err and time.perf_counter() - t0 < 5
+    # --validation: the layer's messages make the run fail, not only print
+    import harness.run as run
+    real = run.run_effect
+
+    def noisy(*a, **k):
+        res = real(*a, **k)
+        res.validation.append("VUID-test: a message")
+        return res
+    monkeypatch.setattr(run, "run_effect", noisy)
+    assert main(["run", str(REPO / "captures" / "open-sky"), "--out", str(tmp_path / "v"), "--repeat", "1",
+                 "--validation"]) == 1
+    assert "validation layer reported 1 message" in capsys.readouterr().err

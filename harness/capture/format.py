@@ -259,7 +259,7 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
     name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
     folder = Path(folder)
     if folder.exists() and not overwrite:
-        raise CaptureError(f"{folder}: already exists (pass overwrite=True to replace it)")
+        raise CaptureError(f"{folder}: already exists (--overwrite, or overwrite=True, replaces it)")
     colour = np.asarray(colour, np.float32)
     depth = np.asarray(depth, np.float32)
     h, w = depth.shape

@@ -9,6 +9,7 @@ decodes with RESHADE_DEPTH_INPUT_IS_REVERSED=0 and that far plane.
 """
 from __future__ import annotations
 
+import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,7 +18,7 @@ import numpy as np
 
 from ..errors import CaptureError
 from ..io import read_image
-from .format import MAX_PIXELS, read_json, write_capture
+from .format import MAX_PIXELS, load_capture, read_json, write_capture
 
 
 def _read_image(path: Path) -> np.ndarray:
@@ -75,6 +76,9 @@ def _frame_capture_depth(depth, far_plane, depth_mode, reversed_depth, upside_do
 
 def _seri14_depth(depth, far_plane, depth_mode, reversed_depth, upside_down):
     """Standard hardware depth, already flipped: the add-on linearises with a far plane of 1."""
+    if reversed_depth or upside_down:
+        raise CaptureError("seri14's add-on saves standard depth the right way up (it undoes reversed and upside-down "
+                           "buffers itself): --reversed and --upside-down do not apply")
     return depth, False, False
 
 
@@ -129,5 +133,22 @@ def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path |
     camera = {"fov_y_degrees": float(fov)}
     if near is not None:
         camera["near"] = float(near)
-    return write_capture(out, colour, depth, camera, settings, "srgb", f"imported from {source}: {depth_file.name}",
-                         overwrite)
+    # Written beside `out` and validated there first: a capture that would fail validation is never left behind
+    out = Path(out)
+    if out.exists() and not overwrite:
+        raise CaptureError(f"{out}: already exists (--overwrite replaces it)")
+    staging = out.with_name(f".{out.name}.importing")
+    shutil.rmtree(staging, ignore_errors=True)
+    try:
+        try:
+            write_capture(staging, colour, depth, camera, settings, "srgb",
+                          f"imported from {source}: {depth_file.name}")
+            load_capture(staging)
+        except CaptureError as e:
+            raise CaptureError(str(e).replace(str(staging), str(out))) from None
+        if out.exists():
+            shutil.rmtree(out)
+        staging.rename(out)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return out

@@ -330,6 +330,9 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
     of the light sampler: both are unbiased)."""
     scene = load_scene(scene_path)
     strata.grid_side(spp)  # refuse a bad --spp before installing or starting anything
+    folder = Path(out) if out else Path(scene_path).resolve().parent.parent / f"{scene['name']}"
+    if folder.exists() and not overwrite:  # before minutes of rendering, not after
+        raise CaptureError(f"{folder}: already exists (pass --overwrite to replace it)")
     mi = ensure_mitsuba()
     objects = scene["objects"]
     tr = _Tracer(mi, objects)
@@ -396,7 +399,6 @@ def render(scene_path: str | Path, width: int, height: int, spp: int = 256, out:
         "normals": (per_pixel(n[S], 3), {}),
         "albedo": (per_pixel(alb[S], 3), {}),
     }
-    folder = Path(out) if out else Path(scene_path).resolve().parent.parent / f"{scene['name']}"
     write_capture(folder, colour.astype(np.float32), raw, cam, settings, enc,
                   f"{scene['description']} (Mitsuba 3 references, {spp} directions per pixel)", overwrite, refs)
     return folder

@@ -29,7 +29,7 @@ def tangent_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def grid_side(spp: int) -> int:
     """g with g^2 = spp and g even (strata are paired), or a CaptureError."""
     g = int(math.isqrt(spp)) if spp > 0 else 0
-    if g * g != spp or g % 2:
+    if g < 2 or g * g != spp or g % 2:
         raise CaptureError(f"--spp must be the square of an even number (stratified directions in pairs of "
                            f"strata, e.g. 64, 256, 1024), got {spp}")
     return g

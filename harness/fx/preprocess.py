@@ -99,10 +99,46 @@ def _stage(root: Path, dest: Path) -> None:
             if total > MAX_SOURCE_BYTES:
                 raise FxError(f"effect folder holds more than {MAX_SOURCE_BYTES >> 20} MiB of sources", str(root))
             text = src.read_bytes().decode("utf-8", errors="replace")
+            if text.startswith("\ufeff"):  # a UTF-8 byte order mark, which ReShade strips
+                text = text[1:]
+            # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
+            # line keeps every line number.
+            text = _PRAGMA_MESSAGE.sub("", text)
             text = _STRING.sub(lambda m: m.group(0).replace("\\", BACKSLASH_MARK), text)
             out = dest / src.relative_to(root)
             out.parent.mkdir(parents=True, exist_ok=True)
             out.write_text(text, encoding="utf-8")
+
+
+_PRAGMA_MESSAGE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+message\b.*$", re.MULTILINE)
+_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
+_GUARD = re.compile(r"^\s*(?:(?://[^\n]*|/\*.*?\*/)\s*)*#\s*(?:ifndef|pragma\s+once|if\s+!\s*defined)", re.DOTALL)
+
+
+def _include_cycle(effect: Path, dirs: list[Path]) -> list[Path] | None:
+    """A chain of #include that leads back to a file without an include guard (it would expand forever):
+    the files of the cycle, or None. Follows only quoted includes found in the staged sources."""
+    def resolve(name: str, base: Path) -> Path | None:
+        for d in (base, *dirs):
+            c = (d / name)
+            if c.is_file():
+                return c.resolve()
+        return None
+
+    def walk(f: Path, chain: list[Path]) -> list[Path] | None:
+        text = f.read_text(encoding="utf-8", errors="replace")
+        if f in chain:
+            return [*chain, f] if not _GUARD.match(text) else None
+        if len(chain) > 64:
+            return [*chain, f]
+        for name in _INCLUDE.findall(text):
+            nxt = resolve(name, f.parent)
+            if nxt is not None:
+                found = walk(nxt, [*chain, f])
+                if found:
+                    return found
+        return None
+    return walk(effect.resolve(), [])
 
 
 def glslang_path() -> str:
@@ -131,7 +167,13 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
         cmd += [f"-I{d}" for d in extra]
         cmd += [f"-D{k}={v}" for k, v in definitions.items()]
         cmd.append(str(staged))
-        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp, timeout=60)
+        cycle = _include_cycle(staged, extra)
+        if cycle:
+            names = " -> ".join(p.name for p in cycle)
+            raise FxError(f"#include cycle without an include guard: {names}", str(effect))
+        proc = subprocess.run(cmd, capture_output=True, cwd=tmp, timeout=60)
+        proc.stdout = proc.stdout.decode("utf-8", errors="replace")
+        proc.stderr = proc.stderr.decode("utf-8", errors="replace")
         staged_prefix = {str(tmp / "src"): str(root)}
         staged_prefix.update({str(d): str(Path(inc).resolve()) for d, inc in zip(extra, include_dirs, strict=True)})
 

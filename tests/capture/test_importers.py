@@ -100,3 +100,14 @@ def test_the_command_line_offers_every_importer():
     for name in IMPORTERS:
         a = build_parser().parse_args(["capture", "import", name, "--depth", "d", "--out", "o", "--fov", "60"])
         assert a.source == name
+
+
+def test_an_import_that_would_not_validate_writes_nothing(tmp_path, frame):
+    colour, hit = frame
+    raw, _ = synth.encode_depth(hit.z, 0.1, 100.0, "standard")
+    save(tmp_path / "depth.tiff", raw)
+    with pytest.raises(CaptureError, match="--reversed and --upside-down do not apply"):
+        import_capture("seri14", tmp_path / "cap", tmp_path / "depth.tiff", fov=FOV, reversed_depth=True)
+    with pytest.raises(CaptureError, match=str(tmp_path / "cap")):  # named as the capture, not the staging folder
+        import_capture("seri14", tmp_path / "cap", tmp_path / "depth.tiff", fov=FOV, near=-1.0)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["depth.tiff"]  # no capture, no staging folder

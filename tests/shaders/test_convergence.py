@@ -1,0 +1,36 @@
+"""AO that converges: on every bundled test-size capture, AO error against the path-traced reference does not
+rise from one quality preset to the next (ties within 0.001), so that more samples never make the picture
+worse. Two captures of thin objects in front of a wall still break it, from the thickness model (README,
+"Depth for far samples, and thickness"): they are listed, and the test fails when one of them starts to
+converge, so that the list cannot outlive the defect."""
+from __future__ import annotations
+
+import pytest
+
+from harness.capture import find_captures, load_capture
+from harness.metrics import ao_errors
+from harness.run import REPO, run_effect
+
+QUALITIES = ["0", "1", "2", "3"]  # low, medium, high, ultra
+TIE = 0.001
+THICKNESS_DEFECT = {"pole", "columns"}  # AO error rises from High to Ultra: thin objects taken as thick
+
+
+def _ao_errors(cap, gpu) -> list[float]:
+    out = []
+    for q in QUALITIES:
+        res = run_effect(cap, uniforms={"SSILVB_Quality": q}, device=gpu, repeat=1, warmup=0)
+        out.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
+    return out
+
+
+@pytest.mark.parametrize("folder", [f for f in find_captures(REPO / "captures") if f.parent.name == "captures"],
+                         ids=lambda f: f.name)
+def test_ao_error_does_not_rise_with_quality(folder, gpu):
+    cap = load_capture(folder)
+    err = _ao_errors(cap, gpu)
+    rises = [i for i in range(len(err) - 1) if err[i + 1] > err[i] + TIE]
+    if cap.name in THICKNESS_DEFECT:
+        assert rises, f"{cap.name} converges now ({err}): remove it from THICKNESS_DEFECT"
+    else:
+        assert not rises, f"{cap.name}: AO MAE low..ultra {[round(e, 4) for e in err]}"
