@@ -75,7 +75,17 @@ def cmd_run(a) -> int:
 
 def _output_folders(caps: list, out: Path) -> list[Path]:
     """One folder per capture under `out`, named after it; same-named captures of different sizes get the size
-    appended (captures/demo-room and captures/bench/demo-room). Never a capture's own folder or one inside it."""
+    appended (captures/demo-room and captures/bench/demo-room). Never a capture's own folder or one inside it;
+    `out` must be a folder or creatable as one."""
+    import os
+    if out.exists() and not out.is_dir():
+        raise HarnessError(f"--out {out}: a file is there, not a folder")
+    base = out.absolute()
+    while not base.exists():  # nothing is created before the run: the nearest existing folder must take it
+        base = base.parent
+    if not base.is_dir() or not os.access(base, os.W_OK | os.X_OK):
+        why = "not a folder" if not base.is_dir() else "not writable"
+        raise HarnessError(f"--out {out}: cannot be created ({base} is {why})")
     names = [c.name for c in caps]
     folders = [out / (c.name if names.count(c.name) == 1 else f"{c.name}-{c.width}x{c.height}") for c in caps]
     for cap, f in zip(caps, folders, strict=True):

@@ -211,7 +211,8 @@ def test_input_reshade_itself_writes_is_read(tmp_path, capsys):
     info = json.loads((tmp_path / "o" / "open-sky" / "run.json").read_text())
     assert info["uniforms"]["SSILVB_Quality"] == [2] and info["definitions"]["SSILVB_DEBUG"] == "0"
     fx = tmp_path / "bom.fx"
-    fx.write_bytes(b"\xef\xbb\xbf#pragma message \"building\"\n" + (REPO / "tests" / "data" / "generic.fx").read_bytes())
+    generic = (REPO / "tests" / "data" / "generic.fx").read_bytes()
+    fx.write_bytes(b"\xef\xbb\xbf#pragma message \"building\"\n" + generic)
     assert main(["compile", "--effect", str(fx), "--size", "64x32"]) == 0
 
 
@@ -243,3 +244,26 @@ def test_more_bad_input_is_one_clear_line(tmp_path, capsys, monkeypatch):
     assert main(["run", str(REPO / "captures" / "open-sky"), "--out", str(tmp_path / "v"), "--repeat", "1",
                  "--validation"]) == 1
     assert "validation layer reported 1 message" in capsys.readouterr().err
+
+
+def test_bad_capture_metadata_and_out_paths_are_one_line(tmp_path, capsys):
+    import shutil
+    for name, edit, message in (
+            ("float-flag", lambda d: d["reshade_depth"].update(RESHADE_DEPTH_INPUT_IS_REVERSED=1.0),
+             "reshade_depth.RESHADE_DEPTH_INPUT_IS_REVERSED must be an integer (0 or 1), got 1.0"),
+            ("deep", None, "nested too deeply to be capture metadata")):
+        cap = tmp_path / name
+        shutil.copytree(REPO / "captures" / "open-sky", cap)
+        if edit is None:
+            (cap / "capture.json").write_text("[" * 100000 + "]" * 100000)
+        else:
+            meta = json.loads((cap / "capture.json").read_text())
+            edit(meta)
+            (cap / "capture.json").write_text(json.dumps(meta))
+        assert main(["capture", "validate", str(cap)]) == 2
+        assert message in capsys.readouterr().err
+    (tmp_path / "afile").write_text("")
+    assert main(["run", str(REPO / "captures" / "open-sky"), "--out", str(tmp_path / "afile")]) == 2
+    assert "a file is there, not a folder" in capsys.readouterr().err
+    assert main(["run", str(REPO / "captures" / "open-sky"), "--out", str(tmp_path / "afile" / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err

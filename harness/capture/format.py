@@ -28,6 +28,10 @@ FORMAT_VERSION = 1
 MAX_PIXELS = 8192 * 8192
 COLOUR_ENCODINGS = ("srgb", "linear")
 # The global depth settings of ReShade.fxh a capture may declare, with their allowed ranges.
+_FLAGS = ("UPSIDE_DOWN", "MIRRORED", "REVERSED", "LOGARITHMIC")
+_INTEGER_DEPTH_KEYS = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN", "RESHADE_DEPTH_INPUT_IS_MIRRORED",
+                       "RESHADE_DEPTH_INPUT_IS_REVERSED", "RESHADE_DEPTH_INPUT_IS_LOGARITHMIC",
+                       "RESHADE_DEPTH_INPUT_X_PIXEL_OFFSET", "RESHADE_DEPTH_INPUT_Y_PIXEL_OFFSET"}
 RESHADE_DEPTH_KEYS = {
     "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": (0, 1), "RESHADE_DEPTH_INPUT_IS_MIRRORED": (0, 1),
     "RESHADE_DEPTH_INPUT_IS_REVERSED": (0, 1), "RESHADE_DEPTH_INPUT_IS_LOGARITHMIC": (0, 1),
@@ -97,6 +101,8 @@ def read_json(path: Path, what: str, missing: str = "missing"):
         return json.loads(path.read_text(encoding="utf-8"))
     except (ValueError, UnicodeDecodeError) as e:
         raise CaptureError(f"{path}: not valid JSON ({e})") from None
+    except RecursionError:
+        raise CaptureError(f"{path}: nested too deeply to be {what}") from None
 
 
 def read_metadata(folder: Path) -> dict:
@@ -146,6 +152,10 @@ def _check_metadata(meta) -> list[str]:
             elif not _number_in(v, *RESHADE_DEPTH_KEYS[k]):
                 lo, hi = RESHADE_DEPTH_KEYS[k]
                 p.append(f"reshade_depth.{k} must be a number in [{lo:g}, {hi:g}]")
+            elif k in _INTEGER_DEPTH_KEYS and (isinstance(v, bool) or not isinstance(v, int)):
+                # the shaders test these with #if: 1.0 is not a preprocessor integer
+                p.append(f"reshade_depth.{k} must be an integer{' (0 or 1)' if k.endswith(_FLAGS) else ''}, "
+                         f"got {v!r}")
     for key, default in (("colour", "colour.exr"), ("depth", "depth.exr")):
         sec = meta.get(key)
         if not isinstance(sec, dict):
