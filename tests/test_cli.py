@@ -267,3 +267,16 @@ def test_bad_capture_metadata_and_out_paths_are_one_line(tmp_path, capsys):
     assert "a file is there, not a folder" in capsys.readouterr().err
     assert main(["run", str(REPO / "captures" / "open-sky"), "--out", str(tmp_path / "afile" / "sub")]) == 2
     assert "--out" in capsys.readouterr().err
+
+
+def test_a_damaged_spirv_cache_entry_is_rebuilt(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    fx = str(REPO / "tests" / "data" / "generic.fx")
+    assert main(["compile", "--effect", fx, "--size", "64x32"]) == 0
+    for spv in (tmp_path / "ssilvb" / "spirv").glob("*.spv"):
+        spv.write_bytes(spv.read_bytes()[: len(spv.read_bytes()) // 2])  # truncated
+    from harness import run
+    run._COMPILED.clear()
+    out = tmp_path / "o"
+    assert main(["run", str(REPO / "captures" / "open-sky"), "--effect", fx, "--out", str(out), "--repeat", "1"]) == 0
+    assert (out / "open-sky" / "final.exr").is_file()

@@ -97,8 +97,12 @@ def compile_entry(hlsl: str, stage: str, entry: str) -> Module:
     spv_path, refl_path = cdir / f"{key}.spv", cdir / f"{key}.json"
     if spv_path.is_file() and refl_path.is_file():
         try:
-            return Module(stage, entry, spv_path.read_bytes(), json.loads(refl_path.read_text()), True)
-        except (OSError, ValueError):
+            data, side = spv_path.read_bytes(), json.loads(refl_path.read_text())
+            # The sidecar holds the module's hash: a truncated or overwritten entry is rebuilt, not handed to the
+            # driver (which reports only VK_ERROR_UNKNOWN)
+            if isinstance(side, dict) and side.get("sha256") == hashlib.sha256(data).hexdigest():
+                return Module(stage, entry, data, side["reflection"], True)
+        except (OSError, ValueError, KeyError):
             pass  # a damaged cache entry is rebuilt below
     with tempfile.TemporaryDirectory(prefix="ssilvb-cc-") as tmp:
         src, spv = Path(tmp) / "effect.hlsl", Path(tmp) / "out.spv"
@@ -117,7 +121,7 @@ def compile_entry(hlsl: str, stage: str, entry: str) -> Module:
             raise FxError(f"spirv-cross cannot reflect the module for {entry}: {refl.stderr.strip()}")
         data, reflection = spv.read_bytes(), json.loads(refl.stdout)
     write_bytes(spv_path, data)
-    write_bytes(refl_path, json.dumps(reflection).encode())
+    write_bytes(refl_path, json.dumps({"sha256": hashlib.sha256(data).hexdigest(), "reflection": reflection}).encode())
     return Module(stage, entry, data, reflection, False)
 
 

@@ -181,6 +181,9 @@ class Device:
         try:
             vk.vkQueueSubmit(self.queue, 1, [vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[cmd])], fence)
             vk.vkWaitForFences(self.device, 1, [fence], vk.VK_TRUE, 120 * 10**9)
+        except vk.VkTimeout:
+            raise GpuError("the Vulkan device did not finish the frame within 120 s (a hung or far too slow "
+                           "shader)") from None
         except vk.VkError as e:
             raise GpuError(f"the Vulkan device failed while running commands ({type(e).__name__})") from None
         finally:
