@@ -280,3 +280,14 @@ def test_a_damaged_spirv_cache_entry_is_rebuilt(tmp_path, monkeypatch, capsys):
     out = tmp_path / "o"
     assert main(["run", str(REPO / "captures" / "open-sky"), "--effect", fx, "--out", str(out), "--repeat", "1"]) == 0
     assert (out / "open-sky" / "final.exr").is_file()
+
+
+def test_an_effect_among_many_others_stages_only_what_it_includes(tmp_path, capsys):
+    """A real ReShade Shaders/ folder holds many effects: only the files the effect includes are read."""
+    import shutil
+    shutil.copy(REPO / "shaders" / "SSILVB.fx", tmp_path / "SSILVB.fx")
+    shutil.copytree(REPO / "shaders" / "SSILVB", tmp_path / "SSILVB")
+    (tmp_path / "Huge.fx").write_text("// another effect\n" + "float x;\n" * (1 << 20))  # 9 MiB
+    assert main(["compile", "--effect", str(tmp_path / "SSILVB.fx"), "--size", "64x32"]) == 0
+    assert main(["compile", "--effect", str(tmp_path / "Huge.fx"), "--size", "64x32"]) == 2
+    assert "MiB of sources" in capsys.readouterr().err

@@ -86,28 +86,65 @@ def source_fingerprint(roots) -> tuple:
     return tuple(out)
 
 
-def _stage(root: Path, dest: Path) -> None:
-    """Copy the source files under `root` into `dest`, escaping backslashes inside string literals."""
-    total = 0
+def _sources(root: Path, only: set | None):
+    if only is not None:
+        yield from sorted(only)
+        return
     for dirpath, dirnames, filenames in os.walk(root):
         dirnames[:] = [d for d in dirnames if not d.startswith(".")]
         for name in filenames:
-            src = Path(dirpath) / name
-            if src.suffix.lower() not in _SOURCE_SUFFIXES or src.is_symlink():
-                continue
-            total += src.stat().st_size
-            if total > MAX_SOURCE_BYTES:
-                raise FxError(f"effect folder holds more than {MAX_SOURCE_BYTES >> 20} MiB of sources", str(root))
-            text = src.read_bytes().decode("utf-8", errors="replace")
-            if text.startswith("\ufeff"):  # a UTF-8 byte order mark, which ReShade strips
-                text = text[1:]
-            # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
-            # line keeps every line number.
-            text = _PRAGMA_MESSAGE.sub("", text)
-            text = _STRING.sub(lambda m: m.group(0).replace("\\", BACKSLASH_MARK), text)
-            out = dest / src.relative_to(root)
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.write_text(text, encoding="utf-8")
+            yield Path(dirpath) / name
+
+
+def _reachable(effect: Path, roots: list[Path]) -> dict[Path, set] | None:
+    """The files the effect includes, transitively, per root folder (the effect's and the include folders):
+    only those are staged, so that an effect inside a real ReShade Shaders/ folder full of other effects
+    compiles. None where an #include names its file other than in quotes (a macro): then every root is
+    staged whole."""
+    roots = [r.resolve() for r in roots]
+    found: dict[Path, set] = {r: set() for r in roots}
+    todo, seen = [effect.resolve()], set()
+    while todo:
+        f = todo.pop()
+        if f in seen:
+            continue
+        seen.add(f)
+        for r in roots:
+            if f.is_relative_to(r):
+                found[r].add(f)
+                break
+        text = f.read_text(encoding="utf-8", errors="replace")
+        if re.search(r'^[ \t]*#[ \t]*include[ \t]*[^"\s]', text, re.MULTILINE):
+            return None
+        for name in _INCLUDE.findall(text):
+            for base in (f.parent, *roots):
+                c = base / name
+                if c.is_file():
+                    todo.append(c.resolve())
+                    break
+    return found
+
+
+def _stage(root: Path, dest: Path, only: set | None = None) -> None:
+    """Copy the source files under `root` (or just the files `only` names) into `dest`, escaping backslashes
+    inside string literals."""
+    total = 0
+    for src in _sources(root, only):
+        if src.suffix.lower() not in _SOURCE_SUFFIXES or src.is_symlink():
+            continue
+        total += src.stat().st_size
+        if total > MAX_SOURCE_BYTES:
+            raise FxError(f"effect folder holds more than {MAX_SOURCE_BYTES >> 20} MiB of sources", str(root))
+        text = src.read_bytes().decode("utf-8", errors="replace")
+        if text.startswith("\ufeff"):  # a UTF-8 byte order mark, which ReShade strips
+            text = text[1:]
+        # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
+        # line keeps every line number.
+        text = _PRAGMA_MESSAGE.sub("", text)
+        text = _STRING.sub(lambda m: m.group(0).replace("\\", BACKSLASH_MARK), text)
+        out = dest / src.relative_to(root)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text, encoding="utf-8")
 
 
 _PRAGMA_MESSAGE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+message\b.*$", re.MULTILINE)
@@ -157,10 +194,11 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
     root = effect.parent
     with tempfile.TemporaryDirectory(prefix="ssilvb-pp-") as tmp:
         tmp = Path(tmp)
-        _stage(root, tmp / "src")
+        reach = _reachable(effect, [root, *(Path(d) for d in include_dirs)])
+        _stage(root, tmp / "src", reach[root.resolve()] if reach else None)
         extra = []
         for i, inc in enumerate(include_dirs):
-            _stage(Path(inc).resolve(), tmp / f"inc{i}")
+            _stage(Path(inc).resolve(), tmp / f"inc{i}", reach[Path(inc).resolve()] if reach else None)
             extra.append(tmp / f"inc{i}")
         staged = tmp / "src" / effect.name
         cmd = [glslang_path(), "-E", "-D", "-S", "frag", f"-I{staged.parent}"]
