@@ -293,6 +293,9 @@ def cmd_capture_validate(a) -> int:
             cap = load_capture(folder)
             refs = ", ".join(cap.references) or "no references"
             print(f"{folder}: ok ({cap.width}x{cap.height}, {refs}){_noise(cap)}")
+            if "near" not in cap.camera:
+                print(f"{folder}: note: camera.near is not given; the effect's default near plane then sets the "
+                      "scale of every radius (pass --near when importing)")
         except CaptureError as e:
             bad += 1
             print(f"{folder}: {e}", file=sys.stderr)

@@ -43,6 +43,12 @@ RESHADE_DEPTH_KEYS = {
 # Camera metadata: what a game does not tell ReShade. Effects bind uniforms to these keys with the
 # annotation `capture = "<key>"`.
 CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6, 1e12)}
+# What a reference's entry in capture.json may say about it
+REFERENCE_ENTRY_KEYS = {"file", "radius", "rays", "quantity", "encoding", "mantissa_bits"}
+# The values a reference may hold besides -1 (none): AO in [0, 1], light and errors not negative
+REFERENCE_RANGES = {"ao": (0.0, 1.0), "ao_sigma": (0.0, 1.0), "indirect": (0.0, None), "indirect_sigma": (0.0, None),
+                    "indirect_near": (0.0, None), "ambient": (0.0, None), "presented_ambient": (0.0, None),
+                    "final": (0.0, None), "albedo": (0.0, 1.0)}
 # References a capture may carry, with their channels; -1 where there is none (sky, unsampled pixels).
 REFERENCE_KINDS = {"ao": ("AO",), "ao_sigma": ("AO",), "indirect": ("R", "G", "B"),
                    "indirect_sigma": ("R", "G", "B"), "indirect_near": ("R", "G", "B"),
@@ -175,6 +181,9 @@ def _check_metadata(meta) -> list[str]:
                 p.append(f"references.{name}.file must be a plain file name inside the capture folder")
             elif name == "ao" and not _number_in(ref.get("radius"), 1e-6, 1e6):
                 p.append("references.ao.radius must be a positive number")
+            elif set(ref) - REFERENCE_ENTRY_KEYS:
+                bad = sorted(set(ref) - REFERENCE_ENTRY_KEYS)[0]
+                p.append(f"references.{name}.{bad} is not a known key ({', '.join(sorted(REFERENCE_ENTRY_KEYS))})")
     enc = meta.get("colour", {}).get("encoding") if isinstance(meta.get("colour"), dict) else None
     if enc not in COLOUR_ENCODINGS:
         p.append(f"colour.encoding must be one of {', '.join(COLOUR_ENCODINGS)}")
@@ -185,9 +194,13 @@ def _number_in(v, lo, hi) -> bool:
     return (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi)
 
 
-def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.ndarray:
-    """Read an EXR whose channels are one of the name lists in `want`, after checking its header."""
+def _read_exr(path: Path, want: list[list[str]], width: int, height: int, full_float: bool = False) -> np.ndarray:
+    """Read an EXR whose channels are one of the name lists in `want`, after checking its header. A capture's
+    files are its own: a symbolic link (which may lead out of the folder) is refused. `full_float`: 32-bit
+    float channels required (depth: half floats hold 11 bits, far too few for hardware depth)."""
     import OpenEXR
+    if path.is_symlink():
+        raise CaptureError(f"{path}: a symbolic link; a capture's files must be in its folder")
     if not path.is_file():
         raise CaptureError(f"{path}: missing")
     try:
@@ -205,6 +218,14 @@ def _read_exr(path: Path, want: list[list[str]], width: int, height: int) -> np.
     if match is None:
         raise CaptureError(f"{path}: channels {', '.join(names)}; expected "
                            + " or ".join("(" + ", ".join(cs) + ")" for cs in want))
+    if full_float:
+        import OpenImageIO as oiio
+        inp = oiio.ImageInput.open(str(path))
+        fmt = str(inp.spec().format) if inp else ""
+        if inp:
+            inp.close()
+        if fmt and fmt != "float":
+            raise CaptureError(f"{path}: {fmt} channels; depth must be 32-bit float")
     image = read_image(path, CaptureError, MAX_PIXELS)
     return image.pixels[..., [image.channels.index(c) for c in match]]
 
@@ -217,7 +238,7 @@ def load_capture(folder: str | Path) -> Capture:
     w, h = meta["width"], meta["height"]
     colour = _read_exr(folder / meta["colour"].get("file", "colour.exr"),
                        [["R", "G", "B"], ["R", "G", "B", "A"]], w, h)[..., :3]
-    depth = _read_exr(folder / meta["depth"].get("file", "depth.exr"), [["Z"]], w, h)[..., 0]
+    depth = _read_exr(folder / meta["depth"].get("file", "depth.exr"), [["Z"]], w, h, full_float=True)[..., 0]
     if not np.isfinite(colour).all():
         raise CaptureError(f"{folder / meta['colour'].get('file', 'colour.exr')}: holds NaN or infinite values")
     depth_path = folder / meta["depth"].get("file", "depth.exr")
@@ -235,6 +256,13 @@ def load_capture(folder: str | Path) -> Capture:
         data = data[..., 0] if data.shape[-1] == 1 else data
         if not np.isfinite(data).all():
             raise CaptureError(f"{path}: holds NaN or infinite values (use -1 for 'no reference')")
+        if name in REFERENCE_RANGES:
+            lo, hi = REFERENCE_RANGES[name]
+            v = data[data != -1]
+            if v.size and (v.min() < lo or (hi is not None and v.max() > hi)):
+                span = f"[{lo:g}, {hi:g}]" if hi is not None else f"{lo:g} or more"
+                raise CaptureError(f"{path}: values from {v.min():g} to {v.max():g}; a {name} reference holds {span} "
+                                   "(or -1 where there is none)")
         refs[name], info[name] = data, {k: v for k, v in ref.items() if k != "file"}
     return Capture(folder.name, folder, w, h, dict(meta["camera"]), dict(meta.get("reshade_depth", {})),
                    meta["colour"]["encoding"], colour, depth, str(meta.get("description", "")), refs, info)

@@ -10,6 +10,7 @@ import pytest
 
 from harness.capture import find_captures, load_capture, synth, write_capture
 from harness.errors import CaptureError
+from harness.io import read_image, write_exr
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -136,3 +137,35 @@ def test_depth_conventions_encode_known_values():
     assert np.allclose(rev, 1 - std) and s["RESHADE_DEPTH_INPUT_IS_REVERSED"] == 1
     inf, _ = synth.encode_depth(z, 0.1, 100.0, "reversed-infinite")
     assert np.allclose(inf, [[1.0, 0.1, 0.01, 0.0]])
+
+
+def test_references_keys_files_and_depth_precision_are_checked(tmp_path):
+    import json
+    import shutil
+    src = REPO / "captures" / "open-sky"
+
+    def copy(name):
+        d = tmp_path / name
+        shutil.copytree(src, d)
+        return d
+    d = copy("range")
+    ao = read_image(d / "reference_ao.exr", CaptureError)
+    write_exr(d / "reference_ao.exr", {"AO": np.where(ao.pixels[..., 0] >= 0, 3.0, -1.0).astype(np.float16)})
+    with pytest.raises(CaptureError, match=r"reference_ao.exr: values from 3 to 3; a ao reference holds \[0, 1\]"):
+        load_capture(d)
+    d = copy("key")
+    meta = json.loads((d / "capture.json").read_text())
+    meta["references"]["ao"]["radious"] = 1.0
+    (d / "capture.json").write_text(json.dumps(meta))
+    with pytest.raises(CaptureError, match="references.ao.radious is not a known key"):
+        load_capture(d)
+    d = copy("link")
+    (d / "reference_ao.exr").unlink()
+    (d / "reference_ao.exr").symlink_to(src / "reference_ao.exr")
+    with pytest.raises(CaptureError, match="a symbolic link"):
+        load_capture(d)
+    d = copy("half")
+    z = read_image(d / "depth.exr", CaptureError).pixels[..., 0]
+    write_exr(d / "depth.exr", {"Z": z.astype(np.float16)})
+    with pytest.raises(CaptureError, match="half channels; depth must be 32-bit float"):
+        load_capture(d)
