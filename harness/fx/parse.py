@@ -14,7 +14,7 @@ import re
 from dataclasses import dataclass, field
 
 from ..errors import FxError
-from .preprocess import BACKSLASH_MARK, Preprocessed
+from .preprocess import BACKSLASH_MARK, QUOTE_MARK, Preprocessed
 
 # --------------------------------------------------------------------------------------------------------------
 # Tokens
@@ -708,7 +708,8 @@ def _arith(op: str, a, b, where: str):
 
 def _unescape(s: str) -> str:
     s = s.replace(BACKSLASH_MARK, "\\")
-    return re.sub(r"\\(.)", lambda m: {"0": "\0", "n": "\n", "t": "\t"}.get(m.group(1), m.group(1)), s)
+    s = re.sub(r"\\(.)", lambda m: {"0": "\0", "n": "\n", "t": "\t"}.get(m.group(1), m.group(1)), s)
+    return s.replace(QUOTE_MARK, '"')
 
 
 def _plain(v):

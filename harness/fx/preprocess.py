@@ -18,6 +18,7 @@ from pathlib import Path
 from ..errors import FxError
 
 BACKSLASH_MARK = "@@BS@@"
+QUOTE_MARK = "@@QT@@"  # an escaped quote inside a string literal, hidden from the C preprocessor too
 _STRING = re.compile(r'"(?:[^"\\\n]|\\.)*"')
 _LINE = re.compile(r'^#line\s+(\d+)(?:\s+"([^"]*)")?\s*$')
 _SOURCE_SUFFIXES = {".fx", ".fxh", ".fxsub", ".h", ".hlsl", ".hlsli"}
@@ -141,7 +142,7 @@ def _stage(root: Path, dest: Path, only: set | None = None) -> None:
         # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
         # line keeps every line number.
         text = _PRAGMA_MESSAGE.sub("", text)
-        text = _STRING.sub(lambda m: m.group(0).replace("\\", BACKSLASH_MARK), text)
+        text = _STRING.sub(lambda m: m.group(0).replace('\\"', QUOTE_MARK).replace("\\", BACKSLASH_MARK), text)
         out = dest / src.relative_to(root)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text, encoding="utf-8")

@@ -240,3 +240,8 @@ def test_a_pass_naming_a_missing_shader_is_an_error(tmp_path):
            "technique T\n{\n    pass Show { VertexShader = VS; PixelShader = PS_Nope; }\n}\n")
     with pytest.raises(FxError, match=r"e.fx:4: pass Show: PixelShader = PS_Nope, but the effect has no function"):
         load(src, tmp_path)
+
+
+def test_an_escaped_quote_in_an_annotation_string(tmp_path):
+    eff = load('uniform float X < ui_tooltip = "say \\"hi\\" \\\\ twice"; > = 1.0;\n' + GOOD_TAIL, tmp_path)
+    assert eff.uniforms["X"].annotations["ui_tooltip"] == 'say "hi" \\ twice'
