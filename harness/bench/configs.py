@@ -87,6 +87,8 @@ _FAMILIES = [
     ("<q>-albedo-0.6", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Albedo": "0.6"}, "typical albedo 0.6 (default 0.5)"),
     ("<q>-thickness-constant", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "0"}, {},
      "the paper's constant thickness"),
+    ("<q>-noedge", "all", DEFAULT_EFFECT, {"_SSILVB_OFFSCREEN_EDGE": "0"}, {},
+     "a slice side ends at its last sample on screen (the default takes one more at the screen's edge)"),
     ("<q>-thickness-0.05", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_GROWTH": "0.05"}, {},
      "thickness growing half as fast with distance: max(Thickness, 0.05 z)"),
     ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},

@@ -66,6 +66,12 @@
 #ifndef _SSILVB_DEPTH_FILTER
   #define _SSILVB_DEPTH_FILTER 1
 #endif
+// 1 (default): where a slice leaves the screen, one last sample at the screen's edge (the surface there is
+// known; AO near the borders was too bright) | 0: the side ends at the last sample on screen. README, "Where a
+// slice leaves the screen".
+#ifndef _SSILVB_OFFSCREEN_EDGE
+  #define _SSILVB_OFFSCREEN_EDGE 1
+#endif
 // The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
 // fetches of samples that set no new sector; pixels whose radius covers no other pixel.
 #ifndef _SSILVB_SKIP_SKY
