@@ -127,3 +127,19 @@ def test_capture_loader_on_damaged_files(tmp_path_factory, name, keep, junk):
         load_capture(d)
     except CaptureError as e:
         assert name in str(e) or "capture.json" in str(e)
+
+
+@SLOW
+@given(st.sampled_from(["spv", "json"]), st.floats(0, 1), st.binary(max_size=64))
+def test_spirv_cache_entries_damaged_any_way_are_rebuilt(tmp_path_factory, monkeypatch, which, keep, junk):
+    """Random bytes in a cached module or its sidecar: the module is rebuilt, valid, and the same as before."""
+    from harness.fx import hlsl
+    cache = tmp_path_factory.mktemp("cache")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache))
+    source = "float4 PS(float4 p : SV_Position) : SV_Target { return p * 0.5; }\n"
+    first = hlsl.compile_entry(source, "frag", "PS")
+    for f in (cache / "ssilvb" / "spirv").glob(f"*.{which}"):
+        data = f.read_bytes()
+        f.write_bytes(data[: int(len(data) * keep)] + junk)
+    again = hlsl.compile_entry(source, "frag", "PS")
+    assert again.spirv == first.spirv and again.reflection == first.reflection

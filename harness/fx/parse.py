@@ -520,9 +520,33 @@ class _Parser:
             raise FxError(f"pass state {k!r} is outside the supported subset", where)
 
 
+_CLOSER = {"(": ")", "[": "]", "{": "}"}
+
+
+def check_brackets(pre: Preprocessed, toks: list[Tok]) -> None:
+    """Every (, [ and { closed by its own partner, in order. A header with an unclosed bracket otherwise
+    swallows the effect that includes it, and the error would be reported far from it ("no technique")."""
+    stack: list[Tok] = []
+    for t in toks:
+        if t.kind != "op":
+            continue
+        if t.text in _CLOSER:
+            stack.append(t)
+        elif t.text in (")", "]", "}"):
+            if not stack:
+                raise FxError(f"{t.text!r} closes nothing", pre.where(t.line))
+            opener = stack.pop()
+            if _CLOSER[opener.text] != t.text:
+                raise FxError(f"{opener.text!r} at {pre.where(opener.line)} is closed by {t.text!r}",
+                              pre.where(t.line))
+    if stack:
+        raise FxError(f"{stack[-1].text!r} is never closed", pre.where(stack[-1].line))
+
+
 def parse(pre: Preprocessed, path: str) -> Effect:
     """Split a preprocessed effect into its declarations and its HLSL code."""
     toks = tokenize(pre)
+    check_brackets(pre, toks)
     p = _Parser(pre, toks, path)
     eff = Effect(path, pre, "")
     edits: list[tuple[int, int, str]] = []  # (start, end, replacement) over pre.text

@@ -245,3 +245,12 @@ def test_a_pass_naming_a_missing_shader_is_an_error(tmp_path):
 def test_an_escaped_quote_in_an_annotation_string(tmp_path):
     eff = load('uniform float X < ui_tooltip = "say \\"hi\\" \\\\ twice"; > = 1.0;\n' + GOOD_TAIL, tmp_path)
     assert eff.uniforms["X"].annotations["ui_tooltip"] == 'say "hi" \\ twice'
+
+
+def test_an_unclosed_bracket_in_a_header_is_reported_where_it_is(tmp_path):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "h.fxh").write_text("// a helper\nfloat helper( { return 1; }\n")
+    with pytest.raises(FxError, match=r"h\.fxh:2: '\(' is never closed"):
+        load('#include "inc/h.fxh"\n' + GOOD_TAIL, tmp_path)
+    with pytest.raises(FxError, match=r"e\.fx:1: '\[' at .*e\.fx:1 is closed by '\)'"):
+        load("float a[2);\n" + GOOD_TAIL, tmp_path)
