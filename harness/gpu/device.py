@@ -52,6 +52,7 @@ class Device:
         self.strict = env == "strict"
         validation = validation or env in ("1", "strict")
         self.messages: list[str] = []  # validation layer reports (warnings and errors)
+        self._pending_fences: list = []  # of submissions that timed out
         self._callback = None
         self.instance = None
         self.device = None
@@ -182,17 +183,23 @@ class Device:
             vk.vkQueueSubmit(self.queue, 1, [vk.VkSubmitInfo(commandBufferCount=1, pCommandBuffers=[cmd])], fence)
             vk.vkWaitForFences(self.device, 1, [fence], vk.VK_TRUE, 120 * 10**9)
         except vk.VkTimeout:
+            # The work may still run: the fence is destroyed when the device closes, after waiting for it
+            # (destroying a fence in use is invalid)
+            self._pending_fences.append(fence)
             raise GpuError("the Vulkan device did not finish the frame within 120 s (a hung or far too slow "
                            "shader)") from None
         except vk.VkError as e:
-            raise GpuError(f"the Vulkan device failed while running commands ({type(e).__name__})") from None
-        finally:
             vk.vkDestroyFence(self.device, fence, None)
+            raise GpuError(f"the Vulkan device failed while running commands ({type(e).__name__})") from None
+        vk.vkDestroyFence(self.device, fence, None)
 
     def close(self) -> None:
         if self.device is not None:
             if self.can_execute:
                 vk.vkDeviceWaitIdle(self.device)
+            for fence in self._pending_fences:
+                vk.vkDestroyFence(self.device, fence, None)
+            self._pending_fences = []
             vk.vkDestroyCommandPool(self.device, self.pool, None)
             vk.vkDestroyDevice(self.device, None)
             self.device = None

@@ -95,3 +95,23 @@ def test_source_textures_hold_their_image(gpu, tmp_path):
     (tmp_path / "pattern.exr").unlink()
     with pytest.raises(HarnessError, match=r"source 'pattern.exr' not found"):
         run_effect(capture(), fx, device=gpu, repeat=1, warmup=0)
+
+
+def test_a_frame_that_does_not_finish_is_a_clear_error(monkeypatch):
+    """vkWaitForFences timing out raises VkTimeout, which is no VkError: it must still be a GpuError."""
+    import vulkan as vk
+
+    from harness.errors import GpuError
+    from harness.gpu import Device
+
+    def timeout(*a, **k):
+        raise vk.VkTimeout()
+    with Device("cpu") as dev:
+        cmd = dev.command_buffer()
+        vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo())
+        vk.vkEndCommandBuffer(cmd)
+        monkeypatch.setattr(vk, "vkWaitForFences", timeout)
+        with pytest.raises(GpuError, match="did not finish the frame within 120 s"):
+            dev.submit_and_wait(cmd)
+        monkeypatch.undo()
+        vk.vkQueueWaitIdle(dev.queue)
