@@ -68,14 +68,15 @@ def test_an_unknown_family_is_refused():
 # measured at the commit that made the loop leaner (sector coordinates from one segment area, one power law
 # per step, integer mip sizes, no per-sample division in the connection test; then far samples' depth read at
 # full resolution at their coarse texel's centre, 8 VALU more for both bitmask and GTAO; then the sample at the
-# screen's edge, 7 more and one VGPR block), with a little margin for
+# screen's edge, computed in the branch that takes it: 29 more static VALU, which run only where a side leaves the
+# screen, and no more registers), with a little margin for
 # another Mesa's scheduling; tighten them as the loop gets leaner. The issue's targets are lower still
 # (AO <= 1.4 x GTAO, default <= 1.3 x HBIL). Ratios alone would reward making GTAO slower, so the sample
 # loop's own VALU count is bounded too.
 RATIOS = {("ao-medium", "gtao-medium"): 1.95, ("medium", "hbil-medium"): 1.45}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 174, "medium": 232}, "vega10": {"ao-medium": 182, "medium": 242}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 196, "medium": 252}, "vega10": {"ao-medium": 202, "medium": 263}}
 # Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 20 / 10, vega10 5 / 2)
-MIN_WAVES = {"navi21": {"ao-medium": 18, "medium": 8}, "vega10": {"ao-medium": 4, "medium": 2}}
+MIN_WAVES = {"navi21": {"ao-medium": 18, "medium": 10}, "vega10": {"ao-medium": 4, "medium": 2}}
 
 
 @pytest.mark.parametrize("family", ["navi21", "vega10"])

@@ -145,14 +145,6 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
     {
         float sgn = side == 0 ? 1.0 : -1.0;
         SSILVB_VisibilityBeginSide(vis);
-#if _SSILVB_OFFSCREEN_EDGE
-        // Where this side leaves the screen (pixels from the pixel): off screen nothing further along it is
-        // known, but the surface at the screen's edge is; one last sample there, in place of the ones lost.
-        float2 d = sgn * s.dirUV;
-        float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
-        float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
-        float edgeDist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
-#endif
         [loop] for (int j = 0; j < steps; j++)
         {
             float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
@@ -161,9 +153,14 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             if (any(suv < 0.0) || any(suv > 1.0))
             {
 #if _SSILVB_OFFSCREEN_EDGE
-                // (Where the last sample on screen was at the edge already, this one adds nothing new.)
+                // Where this side leaves the screen (pixels from the pixel): off screen nothing further along it
+                // is known, but the surface at the screen's edge is; one last sample there, in place of the ones
+                // lost. (Where the last sample on screen was at the edge already, this one adds nothing new.)
+                float2 d = sgn * s.dirUV;
+                float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
+                float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
                 count.off += float(steps - j - 1);
-                dist = edgeDist;
+                dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
                 suv = uv + sgn * s.dirUV * dist;
                 edge = true;
 #else
