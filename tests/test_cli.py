@@ -251,7 +251,9 @@ def test_bad_capture_metadata_and_out_paths_are_one_line(tmp_path, capsys):
     for name, edit, message in (
             ("float-flag", lambda d: d["reshade_depth"].update(RESHADE_DEPTH_INPUT_IS_REVERSED=1.0),
              "reshade_depth.RESHADE_DEPTH_INPUT_IS_REVERSED must be an integer (0 or 1), got 1.0"),
-            ("deep", None, "nested too deeply to be capture metadata")):
+            ("deep", None, "nested too deeply to be capture metadata"),
+            ("digits", lambda d: d["camera"].update(fov_y_degrees=int("6" + "0" * 400)),
+             "camera.fov_y_degrees must be a number in [1, 179]")):
         cap = tmp_path / name
         shutil.copytree(REPO / "captures" / "open-sky", cap)
         if edit is None:

@@ -191,7 +191,12 @@ def _check_metadata(meta) -> list[str]:
 
 
 def _number_in(v, lo, hi) -> bool:
-    return (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi)
+    if not isinstance(v, (int, float)) or isinstance(v, bool):
+        return False
+    try:
+        return math.isfinite(v) and lo <= v <= hi
+    except OverflowError:  # an integer of hundreds of digits has no float
+        return False
 
 
 def _read_exr(path: Path, want: list[list[str]], width: int, height: int, full_float: bool = False) -> np.ndarray:
