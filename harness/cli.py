@@ -328,29 +328,25 @@ def cmd_isa(a) -> int:
 
     from . import isa
     from .bench import configs as bench_configs
+    from .bench.modelled import config_jobs, modelled_ms
     from .io import write_text
+    from .isa import model
     from .preset import read_preset
     from .run import collect_definitions
     w, h = _size(a.size)
     families = list(isa.FAMILIES) if a.family == ["all"] else (a.family or isa.DEFAULT_FAMILIES)
-    if a.model:
-        from .isa import model
-        if not a.configs:
-            raise HarnessError("--model needs --configs (the model counts a configuration's slices and steps)")
-        families = list(dict.fromkeys([*families, *(model.board(n).family for n in a.model)]))
-    jobs = []
-    if a.configs:
-        for c in bench_configs.resolve(a.configs):
-            p = read_preset(c.preset) if c.preset else None
-            defs = collect_definitions(w, h, None, p.definitions(Path(c.effect).name) if p else {}, c.defines)
-            jobs.append({"name": c.name, "effect": str(c.effect), "definitions": defs, "technique": None,
-                         "width": w, "height": h})
+    boards = [model.board(n) for n in a.model or []]
+    if boards and not a.configs:
+        raise HarnessError("--model needs --configs (the model counts a configuration's slices and steps)")
+    families = list(dict.fromkeys([*families, *(b.family for b in boards)]))
+    configs = bench_configs.resolve(a.configs) if a.configs else []
+    if configs:
+        jobs = config_jobs(configs, w, h)
     else:
         p = read_preset(a.preset) if a.preset else None
         defs = collect_definitions(w, h, None, p.definitions(Path(a.effect).name) if p else {},
                                    _pairs(a.define, "-D"))
-        jobs.append({"name": Path(a.effect).stem, "effect": str(a.effect), "definitions": defs,
-                     "technique": a.technique, "width": w, "height": h})
+        jobs = [isa.job(Path(a.effect).stem, a.effect, defs, w, h, a.technique)]
     ratios = []
     for r in a.ratio or []:
         num, _, den = r.partition("/")
@@ -364,13 +360,8 @@ def cmd_isa(a) -> int:
         res = isa.measure(jobs, family, Path(a.asm) if a.asm else None)
         results.append(res)
         print(f"\n== {family}: " + isa.table(res, a.pass_name))
-        for board_name in a.model or []:
-            from .bench.modelled import modelled_ms
-            from .isa import model
-            b = model.board(board_name)
-            if b.family != family or not a.configs:
-                continue
-            for c in bench_configs.resolve(a.configs):
+        for b in (b for b in boards if b.family == family):
+            for c in configs:
                 m = modelled_ms(res["configs"][c.name], c, None, {}, b)
                 print(f"modelled on {b.name} at {w}x{h}, every pixel marching every step: {c.name} "
                       f"{m['ms']:.3f} ms, slice pass {m['slices_ms']:.3f} ms ({m['bound']} bound)")

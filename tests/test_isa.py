@@ -17,8 +17,7 @@ DATA = Path(__file__).parent / "data"
 
 
 def _job(name, effect, defines=None, w=320, h=180):
-    return {"name": name, "effect": str(effect), "definitions": collect_definitions(w, h, None, {}, defines or {}),
-            "technique": None, "width": w, "height": h}
+    return isa.job(name, effect, collect_definitions(w, h, None, {}, defines or {}), w, h)
 
 
 def test_the_loop_finder_reads_aco_listings():
@@ -65,7 +64,7 @@ def test_an_unknown_family_is_refused():
 
 
 # What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The bounds are the figures
-# measured at the commit that made the loop leaner (sector coordinates from one segment area, one power law
+# measured at the commit that made the loop leaner (sector coordinates from one fitted term in the angle, one power law
 # per step, integer mip sizes, no per-sample division in the connection test; then far samples' depth read at
 # full resolution at their coarse texel's centre, 8 VALU more for both bitmask and GTAO; then the sample at the
 # screen's edge, computed in the branch that takes it: 29 more static VALU, which run only where a side leaves the

@@ -6,6 +6,7 @@ the capture's size). The figure is this capture's content at 1080p on the named 
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 from .. import isa
 from ..errors import HarnessError
@@ -54,15 +55,23 @@ def slice_trips(cfg: Config, capture, skipped: dict) -> tuple[dict[int, float], 
     return {1: float(slices), 2: 2.0, 3: (steps + far) * max(1.0 - lost, 0.0)}, marching
 
 
-def measure_configs(configs: list[Config], families: set[str]) -> dict[str, dict]:
-    """{family: {config name: [pass figures]}} for the configurations, compiled at the model's size."""
-    w, h = MODEL_SIZE
+def config_jobs(configs: list[Config], width: int, height: int) -> list[dict]:
+    """harness.isa jobs for bench configurations: each one's effect with its definitions (a preset's too)."""
+    from ..preset import read_preset
     jobs = []
     for c in configs:
-        if c.preset is not None:
+        p = read_preset(c.preset) if c.preset else None
+        defs = collect_definitions(width, height, None, p.definitions(Path(c.effect).name) if p else {}, c.defines)
+        jobs.append(isa.job(c.name, c.effect, defs, width, height))
+    return jobs
+
+
+def measure_configs(configs: list[Config], families: set[str]) -> dict[str, dict]:
+    """{family: {config name: [pass figures]}} for the configurations, compiled at the model's size."""
+    for c in configs:
+        if c.preset is not None:  # its slices and steps are the preset's uniforms, which the model does not read
             raise HarnessError(f"configuration {c.name}: the GPU model takes built-in configurations, not presets")
-        jobs.append({"name": c.name, "effect": str(c.effect), "definitions": collect_definitions(w, h, None, {},
-                     c.defines), "technique": None, "width": w, "height": h})
+    jobs = config_jobs(configs, *MODEL_SIZE)
     return {f: isa.measure(jobs, f)["configs"] for f in sorted(families)}
 
 

@@ -97,33 +97,52 @@ def _sources(root: Path, only: set | None):
             yield Path(dirpath) / name
 
 
-def _reachable(effect: Path, roots: list[Path]) -> dict[Path, set] | None:
-    """The files the effect includes, transitively, per root folder (the effect's and the include folders):
-    only those are staged, so that an effect inside a real ReShade Shaders/ folder full of other effects
-    compiles. None where an #include names its file other than in quotes (a macro): then every root is
-    staged whole."""
+def _include_graph(effect: Path, roots: list[Path]) -> tuple[dict[Path, set] | None, list[Path] | None]:
+    """One walk over the quoted #includes from the effect, each file read once, resolving a name against the
+    including file's folder, then the roots (the effect's folder and the include folders). Returns
+    - the files reached, per root: only those are staged, so that an effect inside a real ReShade Shaders/ folder
+      full of other effects compiles; None where an #include names its file other than in quotes (a macro),
+      and then every root is staged whole;
+    - a chain of includes that leads back to a file without an include guard (it would expand forever), or
+      None."""
     roots = [r.resolve() for r in roots]
     found: dict[Path, set] = {r: set() for r in roots}
-    todo, seen = [effect.resolve()], set()
-    while todo:
-        f = todo.pop()
-        if f in seen:
-            continue
-        seen.add(f)
+    texts: dict[Path, str] = {}
+    whole = False
+    stack: list[Path] = []
+    done: set[Path] = set()
+
+    def text(f: Path) -> str:
+        if f not in texts:
+            texts[f] = f.read_text(encoding="utf-8", errors="replace")
+        return texts[f]
+
+    def visit(f: Path) -> list[Path] | None:
+        nonlocal whole
+        stack.append(f)
         for r in roots:
             if f.is_relative_to(r):
                 found[r].add(f)
                 break
-        text = f.read_text(encoding="utf-8", errors="replace")
-        if re.search(r'^[ \t]*#[ \t]*include[ \t]*[^"\s]', text, re.MULTILINE):
-            return None
-        for name in _INCLUDE.findall(text):
-            for base in (f.parent, *roots):
-                c = base / name
-                if c.is_file():
-                    todo.append(c.resolve())
-                    break
-    return found
+        src = text(f)
+        whole = whole or bool(re.search(r'^[ \t]*#[ \t]*include[ \t]*[^"\s]', src, re.MULTILINE))
+        for name in _INCLUDE.findall(src):
+            child = next(((base / name).resolve() for base in (f.parent, *roots) if (base / name).is_file()), None)
+            if child is None or child in done:
+                continue
+            if child in stack:
+                if not _GUARD.match(text(child)):
+                    return [*stack[stack.index(child):], child]
+                continue
+            cycle = visit(child)
+            if cycle:
+                return cycle
+        stack.pop()
+        done.add(f)
+        return None
+
+    cycle = visit(effect.resolve())
+    return (None if whole else found), cycle
 
 
 def _stage(root: Path, dest: Path, only: set | None = None) -> None:
@@ -153,32 +172,6 @@ _INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
 _GUARD = re.compile(r"^\s*(?:(?://[^\n]*|/\*.*?\*/)\s*)*#\s*(?:ifndef|pragma\s+once|if\s+!\s*defined)", re.DOTALL)
 
 
-def _include_cycle(effect: Path, dirs: list[Path]) -> list[Path] | None:
-    """A chain of #include that leads back to a file without an include guard (it would expand forever):
-    the files of the cycle, or None. Follows only quoted includes found in the staged sources."""
-    def resolve(name: str, base: Path) -> Path | None:
-        for d in (base, *dirs):
-            c = (d / name)
-            if c.is_file():
-                return c.resolve()
-        return None
-
-    def walk(f: Path, chain: list[Path]) -> list[Path] | None:
-        text = f.read_text(encoding="utf-8", errors="replace")
-        if f in chain:
-            return [*chain, f] if not _GUARD.match(text) else None
-        if len(chain) > 64:
-            return [*chain, f]
-        for name in _INCLUDE.findall(text):
-            nxt = resolve(name, f.parent)
-            if nxt is not None:
-                found = walk(nxt, [*chain, f])
-                if found:
-                    return found
-        return None
-    return walk(effect.resolve(), [])
-
-
 def glslang_path() -> str:
     exe = shutil.which("glslangValidator")
     if not exe:
@@ -195,7 +188,10 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
     root = effect.parent
     with tempfile.TemporaryDirectory(prefix="ssilvb-pp-") as tmp:
         tmp = Path(tmp)
-        reach = _reachable(effect, [root, *(Path(d) for d in include_dirs)])
+        reach, cycle = _include_graph(effect, [root, *(Path(d) for d in include_dirs)])
+        if cycle:
+            names = " -> ".join(p.name for p in cycle)
+            raise FxError(f"#include cycle without an include guard: {names}", str(effect))
         _stage(root, tmp / "src", reach[root.resolve()] if reach else None)
         extra = []
         for i, inc in enumerate(include_dirs):
@@ -206,10 +202,6 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
         cmd += [f"-I{d}" for d in extra]
         cmd += [f"-D{k}={v}" for k, v in definitions.items()]
         cmd.append(str(staged))
-        cycle = _include_cycle(staged, extra)
-        if cycle:
-            names = " -> ".join(p.name for p in cycle)
-            raise FxError(f"#include cycle without an include guard: {names}", str(effect))
         proc = subprocess.run(cmd, capture_output=True, cwd=tmp, timeout=60)
         proc.stdout = proc.stdout.decode("utf-8", errors="replace")
         proc.stderr = proc.stderr.decode("utf-8", errors="replace")

@@ -165,6 +165,12 @@ def _environment(family: str, runtime_dir: str) -> dict:
     return env
 
 
+def job(name: str, effect, definitions: dict, width: int, height: int, technique: str | None = None) -> dict:
+    """One configuration for measure(): an effect, its preprocessor definitions and the frame size."""
+    return {"name": name, "effect": str(effect), "definitions": definitions, "technique": technique,
+            "width": width, "height": height}
+
+
 def measure(jobs: list[dict], family: str, asm_dir: Path | None = None) -> dict:
     """Compile `jobs` ({"name", "effect", "definitions", "technique", "width", "height"}) on the RADV null
     device of `family`. Returns {"device", "driver", "family", "configs": {name: [PassIsa as dict]}}; with
