@@ -312,8 +312,8 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
 
 texture SSILVB_ColorTex : COLOR;
 texture SSILVB_DepthTex : DEPTH;
-// View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes),
-// with mips for far samples.
+// View-space z in SSILVB_NearPlane units (32-bit: 16-bit depth visibly degrades reconstruction, XeGTAO notes);
+// mips only with _SSILVB_DEPTH_FILTER 0 (far samples read full-resolution depth by default).
 #if _SSILVB_DEPTH_FILTER == 1
   #define _SSILVB_VIEW_DEPTH_MIPS 1 // full-resolution depth for every sample (SSILVB/Settings.fxh)
 #else

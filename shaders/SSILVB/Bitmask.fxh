@@ -19,9 +19,10 @@
 #include "Host.fxh"
 #include "Sampling.fxh"
 
-// acos(c) + c sqrt(1 - c^2) for c in [0, 1]: twice the area of the unit circle's segment below height c. As
-// sqrt(1 - c) times a quartic fitted by least squares to it: |error| < 3.4e-5, half SSILVB_FastAcos's alone.
-float SSILVB_SegmentArea(float c)
+// h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1], the one term of the slice CDF that depends on the angle
+// (SSILVB_SectorCoord). As sqrt(1 - c) times a quartic fitted by least squares to it: |error| < 3.4e-5, half
+// SSILVB_FastAcos's alone.
+float SSILVB_AngleTerm(float c)
 {
     float p = (((0.0303635 * c - 0.1372514) * c + 0.57805063) * c + 0.78665445) * c + 1.57076246;
     return p * sqrt(1.0 - c);
@@ -32,11 +33,11 @@ float SSILVB_SegmentArea(float c)
 // GTAO's arc integral there, 0.25 (-cos(2t - n) + cos n + 2t sin n), expands with cos 2a = 2c^2 - 1 and
 // sin 2a = 2c sqrt(1 - c^2) (a = acos c) into
 //     0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
-// one segment area and no angle: the slice's factors (SSILVB_MakeSlice) carry cos n, sin n and 1 / M.
+// one h(c) (SSILVB_AngleTerm) and no angle: the slice's factors (SSILVB_MakeSlice) carry cos n, sin n and 1 / M.
 float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
 {
     c = saturate(c); // below the tangent plane is the edge of the half circle
-    float arc = s.kCos * (1.0 - c * c) + s.kN + side * s.kSin * SSILVB_SegmentArea(c);
+    float arc = s.kCos * (1.0 - c * c) + s.kN + side * s.kSin * SSILVB_AngleTerm(c);
     // The CDF's piece: t <= 0 (the -ortho side of the view vector) subtracts the arc. Both pieces agree at
     // t = 0, so the test needs no precision there.
     bool before = side < 0.0 ? (s.n <= 0.0 || c <= s.cosN) : (s.n < 0.0 && c >= s.cosN);

@@ -161,7 +161,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
                 count.off += float(steps - j - 1);
                 dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
-                suv = uv + sgn * s.dirUV * dist;
+                suv = uv + d * dist;
                 edge = true;
 #else
                 count.off += float(steps - j);
@@ -182,12 +182,13 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
             {
                 full = true;
-                count.full += float(steps - j - 1 + (side == 0 ? steps : 0));
+                // (after the edge sample this side's rest is counted off screen already)
+                count.full += float((edge ? 0 : steps - j - 1) + (side == 0 ? steps : 0));
                 break;
             }
-            if (edge)
-                break;
 #endif
+            if (edge)
+                break; // the last sample of this side (the fetch-only twin's too)
         }
     }
 }
