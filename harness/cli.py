@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -323,6 +324,45 @@ def cmd_capture_import(a) -> int:
     return cmd_capture_validate(argparse.Namespace(captures=[str(out)]))
 
 
+def cmd_calibrate(a) -> int:
+    import json
+
+    from .capture.calibrate import calibrate, load_frame, write_into_capture
+    from .io import write_text
+    frames = [load_frame(folder) for folder in a.captures]
+    if len({f.name for f in frames}) < len(frames):
+        raise HarnessError("calibrate: two captures share a folder name; their results would share a key")
+    known = None
+    if a.known_distance:
+        x, y, d = a.known_distance
+        if not (d > 0 and math.isfinite(d)):
+            raise HarnessError(f"--known-distance: the view depth must be a positive number, got {d:g}")
+        known = (x, y, d)
+    if a.eye_height is not None and not (a.eye_height > 0 and math.isfinite(a.eye_height)):
+        raise HarnessError(f"--eye-height must be a positive number of metres, got {a.eye_height:g}")
+    if a.fov is not None and not 1 <= a.fov <= 179:
+        raise HarnessError(f"--fov must be a vertical field of view from 1 to 179 degrees, got {a.fov:g}")
+    result = calibrate(frames, a.eye_height, known, a.fov,
+                       progress=lambda m: print(f"calibrate: {m}", file=sys.stderr))
+    for name, found in result.frames.items():
+        print(name)
+        for key, f in found.items():
+            value = "unknown" if f.value is None else f"{f.value:g}"
+            iv = ""
+            if f.interval and f.value is not None:
+                iv = " [" + ", ".join("inf" if not math.isfinite(v) else f"{v:.4g}" for v in f.interval) + "]"
+            print(f"  {key:52s} {value + iv:26s} {f.confidence:4.2f}  {f.evidence}")
+    if a.json:
+        write_text(a.json, json.dumps(result.json(), indent=2) + "\n")
+        print(f"calibrate: wrote {a.json}", file=sys.stderr)
+    if a.write_capture:
+        for folder, frame in zip(a.captures, frames, strict=True):
+            changes = write_into_capture(folder, result.frames[frame.name])
+            print(f"calibrate: {folder}/capture.json: " + ("; ".join(changes) if changes else "unchanged"),
+                  file=sys.stderr)
+    return 0
+
+
 def cmd_isa(a) -> int:
     import json
 
@@ -400,6 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bench(sub)
     _add_tune(sub)
     _add_capture(sub)
+    _add_calibrate(sub)
     _add_stress(sub)
     _add_regress(sub, effect)
     _add_isa(sub, effect)
@@ -559,6 +600,22 @@ def _add_isa(sub, default_effect: str) -> None:
     i.add_argument("--json", help="write the figures as JSON")
     i.add_argument("--asm", metavar="DIR", help="write each pass's assembly to DIR/<family>/<config>/<pass>.s")
     i.set_defaults(func=cmd_isa)
+
+
+def _add_calibrate(sub) -> None:
+    c = sub.add_parser("calibrate", help="infer a game's depth settings, FOV, far and near plane from its frames")
+    c.add_argument("captures", nargs="+", help="capture folders of one game (camera and depth settings may be "
+                                               "missing from their capture.json)")
+    c.add_argument("--eye-height", type=float, metavar="METRES",
+                   help="the camera's height above the floor: gives the near plane (needs the FOV)")
+    c.add_argument("--known-distance", type=float, nargs=3, metavar=("X", "Y", "METRES"),
+                   help="the view depth at pixel (X, Y) of the first capture: gives the near plane")
+    c.add_argument("--fov", type=float, metavar="DEGREES", help="the vertical FOV, when known (not inferred)")
+    c.add_argument("--json", metavar="FILE", help="write every value under its capture.json key, with its "
+                                                 "confidence, interval and evidence")
+    c.add_argument("--write-capture", action="store_true",
+                   help="fill the known values into each capture.json (unknown ones are left as they are)")
+    c.set_defaults(func=cmd_calibrate)
 
 
 def _add_info(sub) -> None:

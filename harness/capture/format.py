@@ -111,17 +111,18 @@ def read_json(path: Path, what: str, missing: str = "missing"):
         raise CaptureError(f"{path}: nested too deeply to be {what}") from None
 
 
-def read_metadata(folder: Path) -> dict:
-    """capture.json, checked; raises CaptureError naming the file and the problem."""
+def read_metadata(folder: Path, require_camera: bool = True) -> dict:
+    """capture.json, checked; raises CaptureError naming the file and the problem. `require_camera=False`
+    accepts a frame whose camera is not known yet (what `ssilvb calibrate` infers)."""
     meta_path = Path(folder) / "capture.json"
     meta = read_json(meta_path, "capture metadata", "missing (a capture folder needs capture.json)")
-    problems = _check_metadata(meta)
+    problems = _check_metadata(meta, require_camera)
     if problems:
         raise CaptureError(f"{meta_path}: " + "; ".join(problems))
     return meta
 
 
-def _check_metadata(meta) -> list[str]:
+def _check_metadata(meta, require_camera: bool = True) -> list[str]:
     p: list[str] = []
     if not isinstance(meta, dict):
         return ["top level must be an object"]
@@ -135,11 +136,11 @@ def _check_metadata(meta) -> list[str]:
             p.append(f"'{k}' must be a positive integer")
     if not p and meta["width"] * meta["height"] > MAX_PIXELS:
         p.append(f"{meta['width']}x{meta['height']} exceeds the limit of {MAX_PIXELS} pixels")
-    cam = meta.get("camera")
+    cam = meta.get("camera", None if require_camera else {})
     if not isinstance(cam, dict):
         p.append("'camera' must be an object with fov_y_degrees (and near, far)")
     else:
-        if "fov_y_degrees" not in cam:
+        if "fov_y_degrees" not in cam and require_camera:
             p.append("camera.fov_y_degrees is required")
         for k, v in cam.items():
             if k not in CAMERA_KEYS:
@@ -235,11 +236,11 @@ def _read_exr(path: Path, want: list[list[str]], width: int, height: int, full_f
     return image.pixels[..., [image.channels.index(c) for c in match]]
 
 
-def load_capture(folder: str | Path) -> Capture:
+def load_capture(folder: str | Path, require_camera: bool = True) -> Capture:
     folder = Path(folder)
     if not folder.is_dir():
         raise CaptureError(f"{folder}: not a capture folder")
-    meta = read_metadata(folder)
+    meta = read_metadata(folder, require_camera)
     w, h = meta["width"], meta["height"]
     colour = _read_exr(folder / meta["colour"].get("file", "colour.exr"),
                        [["R", "G", "B"], ["R", "G", "B", "A"]], w, h)[..., :3]
@@ -269,7 +270,7 @@ def load_capture(folder: str | Path) -> Capture:
                 raise CaptureError(f"{path}: values from {v.min():g} to {v.max():g}; a {name} reference holds {span} "
                                    "(or -1 where there is none)")
         refs[name], info[name] = data, {k: v for k, v in ref.items() if k != "file"}
-    return Capture(folder.name, folder, w, h, dict(meta["camera"]), dict(meta.get("reshade_depth", {})),
+    return Capture(folder.name, folder, w, h, dict(meta.get("camera", {})), dict(meta.get("reshade_depth", {})),
                    meta["colour"]["encoding"], colour, depth, str(meta.get("description", "")), refs, info)
 
 
