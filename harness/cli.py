@@ -56,7 +56,7 @@ def cmd_run(a) -> int:
     reported = 0
     for i, (cap, out) in enumerate(zip(caps, outs, strict=True), 1):
         res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
-                         validation=a.validation, include_dirs=_includes(a))
+                         validation=a.validation, include_dirs=_includes(a), reshade_ini=a.reshade_ini)
         write_outputs(res, out, a.effect)
         passes = "  ".join(f"{k} {v:.2f}" for k, v in res.pass_ms.items())
         over = sum(res.harness_ms.get(k, 0) for k in ("setup", "upload", "readback"))
@@ -249,12 +249,16 @@ def cmd_regress(a) -> int:
 
 
 def cmd_tune(a) -> int:
-    from .bench.tune import tune
+    from .bench.tune import depth_settings, tune
     from .capture import load_capture
     caps = [load_capture(Path(c)) for c in a.captures]
     tune(caps, a.budget_ms, Path(a.out), a.configs, a.repeat, a.device, settings_only=a.settings_only,
          objective=a.objective, budget_model=a.budget_model)
     print(f"tune: wrote {a.out}")
+    if not a.settings_only:
+        print(f"tune: the game's depth settings belong in ReShade.ini, not the preset (they apply to every depth "
+              f"effect): under [GENERAL], {depth_settings(caps[0])} (`ssilvb preset depth --reshade-ini "
+              f"ReShade.ini --capture {a.captures[0]} --write` puts them there)")
     return 0
 
 
@@ -317,11 +321,21 @@ def cmd_capture_crosscheck(a) -> int:
 
 def cmd_capture_import(a) -> int:
     from .capture.importers import import_capture
+    notes: list = []
     out = import_capture(a.source, Path(a.out), Path(a.depth), Path(a.colour) if a.colour else None,
                          Path(a.meta) if a.meta else None, a.fov, a.depth_mode, a.reversed, a.upside_down,
-                         a.far_plane, a.near, a.overwrite)
+                         a.far_plane, a.near, a.overwrite, a.encoding, notes)
     print(f"capture import: wrote {out}")
+    for n in notes:
+        print(f"capture import: warning: {n}", file=sys.stderr)
+    if a.fov is None and not _has_fov(out):
+        return 0  # validate would only repeat that the camera is still to be calibrated
     return cmd_capture_validate(argparse.Namespace(captures=[str(out)]))
+
+
+def _has_fov(folder: Path) -> bool:
+    from .capture import read_metadata
+    return "fov_y_degrees" in read_metadata(folder, require_camera=False).get("camera", {})
 
 
 def cmd_calibrate(a) -> int:
@@ -361,6 +375,86 @@ def cmd_calibrate(a) -> int:
             print(f"calibrate: {folder}/capture.json: " + ("; ".join(changes) if changes else "unchanged"),
                   file=sys.stderr)
     return 0
+
+
+def cmd_preset_create(a) -> int:
+    from .games import FILES, create
+    out = create(Path(a.out), a.captures, a.budget_ms, a.eye_height, tuple(a.known_distance) if a.known_distance
+                 else None, a.fov, a.budget_model, a.repeat, a.device, a.overwrite,
+                 progress=lambda m: print(m, file=sys.stderr))
+    print(f"preset create: wrote {', '.join(str(out / f) for f in FILES)}")
+    return 0
+
+
+def cmd_preset_merge(a) -> int:
+    from .preset import read_preset
+    fragment = read_preset(a.fragment)
+    user = read_preset(a.preset)
+    report = merge_fragment_checked(fragment, user, a.position)
+    target = user.write(a.out or a.preset)
+    for change in report.changes or ["nothing to change: the preset already holds the fragment's settings"]:
+        print(f"preset merge: {change}")
+    print(f"preset merge: wrote {target}")
+    if report.depth:
+        from .preset import join_definitions
+        print(f"preset merge: {a.fragment} holds depth settings, which belong in ReShade.ini (they apply to every "
+              f"depth effect) and were not written: {join_definitions(report.depth)} (`ssilvb preset depth "
+              f"--reshade-ini ReShade.ini --from {a.fragment} --write`)", file=sys.stderr)
+    return 0
+
+
+def merge_fragment_checked(fragment, user, position):
+    from .preset import merge_fragment
+    if not fragment.sections.get("SSILVB.fx"):
+        raise HarnessError(f"{fragment.path}: no [SSILVB.fx] section: not an SSILVB preset fragment")
+    return merge_fragment(user, fragment, "SSILVB.fx", position)
+
+
+def cmd_preset_depth(a) -> int:
+    from .preset import (
+        DEPTH_PREFIX,
+        depth_advice,
+        global_definitions,
+        new_preset,
+        read_preset,
+        set_global_definitions,
+        split_definitions,
+    )
+    if a.capture:
+        from .capture import load_capture
+        needed = load_capture(a.capture).definitions()
+        what = a.capture
+    else:
+        src = read_preset(a.source)
+        needed = global_definitions(src)
+        for table in (src.root, *src.sections.values()):
+            if "PreprocessorDefinitions" in table:
+                needed.update(split_definitions(table["PreprocessorDefinitions"][0], src.path))
+        needed = {k: v for k, v in needed.items() if k.startswith(DEPTH_PREFIX)}
+        what = a.source
+        if not needed:
+            raise HarnessError(f"{a.source}: holds no RESHADE_DEPTH_* definition")
+    ini_path = Path(a.reshade_ini)
+    if ini_path.exists() and not ini_path.is_file():
+        raise HarnessError(f"{ini_path}: not a file")
+    ini = read_preset(ini_path) if ini_path.is_file() else new_preset(ini_path)
+    preset = read_preset(a.preset) if a.preset else None
+    rows = depth_advice(needed, ini, preset)
+    for name, want, got, where, verdict in rows:
+        print(f"{name:40s} needs {want:12s} gets {got:12s} from {where}: {verdict}")
+    bad = [r for r in rows if r[4] != "ok"]
+    if a.write:
+        set_global_definitions(ini, needed)
+        ini.write()
+        print(f"preset depth: wrote {', '.join(f'{k}={v}' for k, v in needed.items())} into [GENERAL] of {ini_path}")
+        left = [r for r in depth_advice(needed, ini, preset) if r[4] != "ok"]
+        for name, *_ , verdict in left:
+            print(f"preset depth: {name}: {verdict}", file=sys.stderr)
+        return 1 if left else 0
+    if bad:
+        print(f"preset depth: {len(bad)} of {len(rows)} depth settings for {what} are not as the game needs "
+              "(--write sets them in ReShade.ini)", file=sys.stderr)
+    return 1 if bad else 0
 
 
 def cmd_isa(a) -> int:
@@ -441,6 +535,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_tune(sub)
     _add_capture(sub)
     _add_calibrate(sub)
+    _add_preset(sub)
     _add_stress(sub)
     _add_regress(sub, effect)
     _add_isa(sub, effect)
@@ -455,6 +550,8 @@ def _add_run(sub, default_effect: str) -> None:
     r.add_argument("--include", action="append", metavar="DIR",
                    help="include search folder after the effect's own (ReShade's EffectSearchPaths), repeatable")
     r.add_argument("--preset", help="ReShadePreset.ini to apply")
+    r.add_argument("--reshade-ini", metavar="FILE", help="a ReShade.ini: its [GENERAL] PreprocessorDefinitions "
+                                                        "apply as the global ones (over the capture's)")
     r.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE", help="preprocessor definition")
     r.add_argument("--set", action="append", metavar="UNIFORM=VALUE", help="uniform value")
     r.add_argument("--out", default="out", help="output folder (one subfolder per capture)")
@@ -541,7 +638,10 @@ def _add_capture(sub) -> None:
     ci.add_argument("--depth", required=True, help="the depth file (EXR, TIFF or .npy)")
     ci.add_argument("--colour", help="the colour file (BMP, PNG, ...)")
     ci.add_argument("--meta", help="reshade-cv's meta.json")
-    ci.add_argument("--fov", type=float, help="vertical field of view in degrees (required unless meta.json has it)")
+    ci.add_argument("--fov", type=float, help="vertical field of view in degrees (without it and without meta.json's, "
+                                              "`ssilvb calibrate --write-capture` infers it)")
+    ci.add_argument("--encoding", choices=["srgb", "linear"], default="srgb",
+                    help="the colour as the back buffer held it: srgb (SDR), linear (HDR scRGB)")
     ci.add_argument("--near", type=float, help="near plane distance (world units)")
     ci.add_argument("--depth-mode", choices=["linearised", "raw"], default="linearised",
                     help="frame-capture only: whether the add-on saved ReShade-linearised or raw depth")
@@ -616,6 +716,41 @@ def _add_calibrate(sub) -> None:
     c.add_argument("--write-capture", action="store_true",
                    help="fill the known values into each capture.json (unknown ones are left as they are)")
     c.set_defaults(func=cmd_calibrate)
+
+
+def _add_preset(sub) -> None:
+    from .isa.model import BOARDS
+    p = sub.add_parser("preset", help="per-game presets: create one from frames, merge one into yours, check "
+                                      "ReShade.ini's depth settings").add_subparsers(dest="preset_cmd", required=True)
+    c = p.add_parser("create", help="a game's preset from its frames: calibrate, then tune within a budget")
+    c.add_argument("out", help="the folder to write (SSILVB.ini, depth-settings.ini, calibration.json, README.md)")
+    c.add_argument("captures", nargs="+", help="capture folders of the game (their settings may be missing)")
+    c.add_argument("--budget-ms", type=float, required=True, help="total milliseconds per frame allowed")
+    c.add_argument("--budget-model", choices=sorted(BOARDS), help="the budget is modelled GPU time on this board")
+    c.add_argument("--eye-height", type=float, metavar="METRES", help="camera height over the floor (near plane)")
+    c.add_argument("--known-distance", type=float, nargs=3, metavar=("X", "Y", "METRES"),
+                   help="view depth at a pixel of the first capture (near plane)")
+    c.add_argument("--fov", type=float, metavar="DEGREES", help="the vertical FOV, when known")
+    c.add_argument("--repeat", type=_positive, default=3)
+    c.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
+    c.add_argument("--overwrite", action="store_true", help="replace an existing folder")
+    c.set_defaults(func=cmd_preset_create)
+    m = p.add_parser("merge", help="merge SSILVB's section of a fragment into your preset, keeping every other line")
+    m.add_argument("fragment", help="an SSILVB preset (presets/quality/*.ini, a game's SSILVB.ini)")
+    m.add_argument("preset", help="your ReShadePreset.ini (other effects, hotkeys and comments are kept)")
+    m.add_argument("--out", help="write here instead of over PRESET")
+    m.add_argument("--position", choices=["first", "last"], default="first",
+                   help="where SSILVB goes in Techniques (default first: before grading and sharpening)")
+    m.set_defaults(func=cmd_preset_merge)
+    d = p.add_parser("depth", help="compare the depth settings a game needs with ReShade.ini's (and a preset's)")
+    d.add_argument("--reshade-ini", required=True, metavar="FILE", help="the game's ReShade.ini")
+    src = d.add_mutually_exclusive_group(required=True)
+    src.add_argument("--capture", help="a capture of the game (its capture.json's reshade_depth)")
+    src.add_argument("--from", dest="source", metavar="FILE",
+                     help="an ini holding the settings (a game folder's depth-settings.ini)")
+    d.add_argument("--preset", help="the preset you play with: a depth setting in it overrides ReShade.ini's")
+    d.add_argument("--write", action="store_true", help="set them in ReShade.ini's [GENERAL] PreprocessorDefinitions")
+    d.set_defaults(func=cmd_preset_depth)
 
 
 def _add_info(sub) -> None:

@@ -1,7 +1,8 @@
 """`make package`: the zip users install, laid out as ReShade's installer and users expect.
 
     Shaders/SSILVB.fx, Shaders/SSILVB/*.fxh    the effect and its headers
-    Presets/*.ini, Presets/README.md           quality presets and per-game templates, how they were made
+    Presets/quality/*.ini, Presets/games/...   quality fragments and per-game presets (with how they were made)
+    Presets/README.md
     README.txt, LICENSE.txt
 """
 from __future__ import annotations
@@ -29,8 +30,12 @@ ReShade (Windows)
      (stretched ones mean a wrong field of view).
      Under Range: "Leave nearer pixels untouched" keeps a first-person weapon or a HUD drawn into depth as
      the game draws it; "Fade out from / to" leaves far geometry, fog and the horizon alone.
-  4. Optional: copy a file from Presets next to ReShade.ini and select it in the preset list (Low, Medium,
-     High, Ultra; Template-*.ini are starting points for one game).
+  4. Optional: Presets/quality holds SSILVB's quality levels, named for what they are (low-half: Low
+     quality at half resolution, ... ultra: Ultra at full resolution), and Presets/games holds presets made
+     for one game. Selecting one in ReShade's preset list enables only SSILVB and resets what the file does
+     not set: merge one into the preset you play with instead (`ssilvb preset merge`, or copy its
+     [SSILVB.fx] lines by hand). Depth settings (RESHADE_DEPTH_*) belong in ReShade.ini, not in a preset:
+     a preset's override the global ones for every depth effect. Presets/README.md says how each was made.
 
 GShade
   As ReShade: copy Shaders into gshade-shaders. GShade defaults to RESHADE_DEPTH_INPUT_IS_REVERSED=0:
@@ -67,7 +72,7 @@ Troubleshooting
     (RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN), or reversed (RESHADE_DEPTH_INPUT_IS_REVERSED).
   - Halos around the weapon or the HUD: raise "Leave nearer pixels untouched".
   - Far hills or fog darkened: set "Fade out from / to".
-  - Too slow: pick Presets/Low.ini or Medium.ini; half resolution is in SSILVB_HALF_RES.
+  - Too slow: merge Presets/quality/low-half.ini or high-half.ini; half resolution is SSILVB_HALF_RES.
 
 Direct3D 9 games are not supported: the bitmask needs integer operations.
 
@@ -86,8 +91,9 @@ def build(out_dir: Path) -> Path:
     target = out_dir / f"SSILVB-{ver}.zip"
     files = [(REPO / "shaders" / "SSILVB.fx", "Shaders/SSILVB.fx")]
     files += [(p, f"Shaders/SSILVB/{p.name}") for p in sorted((REPO / "shaders" / "SSILVB").glob("*.fxh"))]
-    files += [(p, f"Presets/{p.name}") for p in sorted((REPO / "presets").glob("*.ini"))]
-    files += [(REPO / "presets" / "README.md", "Presets/README.md")]
+    presets = REPO / "presets"
+    files += [(p, f"Presets/{p.relative_to(presets).as_posix()}") for p in sorted(presets.rglob("*"))
+              if p.is_file() and p.suffix in (".ini", ".md", ".json")]
 
     def write(tmp: str) -> None:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as z:

@@ -2,7 +2,7 @@
 
     from harness import load_capture, compile_effect, run_effect
     cap = load_capture("captures/demo-room")
-    result = run_effect(cap, preset="presets/Medium.ini", uniforms={"SSILVB_DebugView": "2"})
+    result = run_effect(cap, preset="presets/quality/high-half.ini", uniforms={"SSILVB_DebugView": "2"})
     result.outputs["SSILVB_NormalsTex"]   # (H, W, 4) float32
     result.pass_ms                        # {"ViewDepth": ..., "Normals": ..., "Output": ...} medians
 
@@ -30,7 +30,7 @@ from .capture import Capture
 from .errors import HarnessError, PresetError
 from .gpu import Device, EffectRunner
 from .io import write_image, write_text
-from .preset import read_preset
+from .preset import global_definitions, read_preset
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_EFFECT = REPO / "shaders" / "SSILVB.fx"
@@ -86,10 +86,12 @@ class RunResult:
 
 def collect_definitions(width: int, height: int, capture: Capture | None, preset_defs: dict,
                         defines: dict, modern_host: bool = True, sources: dict | None = None,
-                        preset_name: str = "the preset") -> dict[str, str]:
-    """ReShade's macros < capture depth settings (global, as in ReShade.ini) < preset < explicit -D: the order
-    ReShade applies them in (a preset's PreprocessorDefinitions override the global ones). `sources`, when
-    given, receives where each definition came from."""
+                        preset_name: str = "the preset", global_defs: dict | None = None,
+                        global_name: str = "ReShade.ini") -> dict[str, str]:
+    """ReShade's macros < capture depth settings (global, as in ReShade.ini) < a ReShade.ini's own global
+    definitions (`global_defs`: the user's settings, tried on the frame) < preset (root, then its effect
+    section) < explicit -D: the order ReShade applies them in (it looks a name up in the preset's effect
+    section, its root, then ReShade.ini). `sources`, when given, receives where each definition came from."""
     src = {} if sources is None else sources
     defs = fx.reshade_macros(width, height, 8 if modern_host else None)
     src.update(dict.fromkeys(defs, "ReShade"))
@@ -101,6 +103,9 @@ def collect_definitions(width: int, height: int, capture: Capture | None, preset
         cap = capture.definitions()
         defs.update(cap)
         src.update(dict.fromkeys(cap, "capture (global depth settings)"))
+    if global_defs:
+        defs.update(global_defs)
+        src.update(dict.fromkeys(global_defs, global_name))
     defs.update(preset_defs)
     src.update(dict.fromkeys(preset_defs, preset_name))
     defs.update({k: str(v) for k, v in defines.items()})
@@ -108,9 +113,9 @@ def collect_definitions(width: int, height: int, capture: Capture | None, preset
     return defs
 
 
-_DEPTH_WARNING = ("{preset} sets {name}={value} over the capture's {own}: as in ReShade, where a preset's "
-                  "definitions override the global ones (ReShade.ini), the preset's wins, and the depth may be read "
-                  "wrongly")
+_DEPTH_WARNING = ("{preset} sets {name}={value} over the capture's {own}: it wins, as in ReShade (where a preset's "
+                  "definitions override ReShade.ini's, and ReShade.ini's are what the capture stands for), and the "
+                  "depth may be read wrongly")
 _CAMERA_WARNING = ("{where} sets {name}={value}, the capture's {key} says {own}: the capture's wins (it measured the "
                    "frame); pass --set {name}=... to override it")
 
@@ -256,21 +261,26 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
                defines: dict | None = None, uniforms: dict | None = None, device: str | Device = "auto",
                repeat: int = 3, warmup: int = 1, read: bool = True, validation: bool = False,
                modern_host: bool = True, technique: str | None = None,
-               include_dirs: list | None = None) -> RunResult:
+               include_dirs: list | None = None, reshade_ini: str | Path | None = None) -> RunResult:
     """Run the effect's technique over one capture. `device` is a kind ("auto", "cpu", "gpu") or an open
     Device (reused across calls: its validation messages accumulate in Device.messages). `include_dirs`: the
-    include search path after the effect's own folder (compile_effect)."""
+    include search path after the effect's own folder (compile_effect). `reshade_ini`: a ReShade.ini whose
+    [GENERAL] PreprocessorDefinitions apply as the global ones (over the capture's)."""
     p = read_preset(preset) if preset else None
+    global_defs = global_definitions(read_preset(reshade_ini)) if reshade_ini else {}
     effect_name = Path(effect_path).name
     def_sources, uniform_sources = {}, {}
     preset_defs, preset_values = (p.definitions(effect_name), p.uniforms(effect_name)) if p else ({}, {})
     defs = collect_definitions(capture.width, capture.height, capture, preset_defs, defines or {}, modern_host,
-                               def_sources, str(preset))
+                               def_sources, str(preset), global_defs, str(reshade_ini))
     compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique, include_dirs)
     values = resolve_uniforms(compiled.effect, capture, preset_values, uniforms or {}, uniform_sources)
-    warnings = precedence_warnings(capture, {k: v for k, v in preset_defs.items() if k not in (defines or {})},
-                                   {k: v for k, v in preset_values.items() if k not in (uniforms or {})},
-                                   compiled.effect, str(preset))
+    warnings = precedence_warnings(capture, {k: v for k, v in global_defs.items()
+                                             if k not in (defines or {}) and k not in preset_defs},
+                                   {}, compiled.effect, str(reshade_ini))
+    warnings += precedence_warnings(capture, {k: v for k, v in preset_defs.items() if k not in (defines or {})},
+                                    {k: v for k, v in preset_values.items() if k not in (uniforms or {})},
+                                    compiled.effect, str(preset))
     own = not isinstance(device, Device)
     dev = Device(device, validation=validation) if own else device
     n_messages = len(dev.messages)

@@ -62,6 +62,7 @@ uniform int SSILVB_FovInput <
     ui_tooltip = "What the game's field-of-view setting measures. Most games show a horizontal FOV; Hor+ games\n"
                  "(most modern ones) keep the vertical FOV of a reference aspect, often 4:3 or 16:9.";
     ui_category = "Camera";
+    capture = "fov_input"; // a capture's FOV is vertical: the harness and presets made from captures write 0
 > = 0;
 
 uniform float SSILVB_NearPlane <

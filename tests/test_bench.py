@@ -90,7 +90,8 @@ def test_tune_writes_a_preset_that_loads(tmp_path):
     pr = read_preset(out)
     assert pr.root["Techniques"][0] == "SSILVB@SSILVB.fx"
     defs = pr.definitions("SSILVB.fx")
-    assert defs["RESHADE_DEPTH_INPUT_IS_REVERSED"] == "1"  # the capture's depth settings
+    # the capture's depth settings are ReShade.ini's, not the preset's (they would override it for every effect)
+    assert not any(k.startswith("RESHADE_DEPTH_") for k in defs)
     assert pr.uniforms("SSILVB.fx")["SSILVB_FovY"][0] == "60.000000"
     with pytest.raises(HarnessError, match="no configuration fits 0.001 ms"):
         tune(caps, 0.001, tmp_path / "x.ini", ["low"], repeat=1, progress=lambda s: None)

@@ -181,8 +181,12 @@ def test_a_copy_of_the_effect_without_its_headers_does_not_compile_against_the_r
 def test_precedence_is_printed_and_recorded(tmp_path, capsys):
     """Definitions: ReShade < capture (global) < preset < -D, as ReShade applies a preset over ReShade.ini;
     uniforms: default < preset < capture (what it measured) < --set. Conflicts are warned about."""
+    preset = tmp_path / "OpenGL-game.ini"  # a preset that (wrongly) carries depth settings
+    preset.write_text("PreprocessorDefinitions=RESHADE_DEPTH_INPUT_IS_REVERSED=0,RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN=1\n"
+                      "Techniques=SSILVB@SSILVB.fx\n\n[SSILVB.fx]\nSSILVB_FovY=70.000000\nSSILVB_NearPlane=0.050000\n"
+                      "SSILVB_Quality=2\n")
     rc = main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "1",
-               "--preset", str(REPO / "presets" / "Template-OpenGL.ini"), "--set", "SSILVB_NearPlane=0.2"])
+               "--preset", str(preset), "--set", "SSILVB_NearPlane=0.2"])
     err = capsys.readouterr().err
     assert rc == 0
     assert "sets RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN=1 over the capture's 0" in err
@@ -190,10 +194,10 @@ def test_precedence_is_printed_and_recorded(tmp_path, capsys):
     assert "SSILVB_NearPlane=0.050000" not in err  # --set decided it: nothing to warn about
     info = json.loads((tmp_path / "demo-room" / "run.json").read_text())
     d, u = info["sources"]["definitions"], info["sources"]["uniforms"]
-    assert d["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"].endswith("Template-OpenGL.ini") and d["BUFFER_WIDTH"] == "ReShade"
+    assert d["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"].endswith("OpenGL-game.ini") and d["BUFFER_WIDTH"] == "ReShade"
     assert info["definitions"]["RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN"] == "1"
     assert u["SSILVB_FovY"] == "capture (fov_y_degrees)" and u["SSILVB_NearPlane"] == "--set"
-    assert u["SSILVB_Quality"] == f"{REPO / 'presets' / 'Template-OpenGL.ini'}:8" and \
+    assert u["SSILVB_Quality"] == f"{preset}:7" and \
         u["SSILVB_Albedo"] == "the effect's default"
     assert info["uniforms"]["SSILVB_NearPlane"] == [0.2] and len(info["warnings"]) >= 2
     assert main(["run", str(REPO / "captures" / "demo-room"), "--out", str(tmp_path), "--repeat", "1"]) == 0

@@ -16,7 +16,7 @@ def test_package_layout_and_unpacked_effect(tmp_path, gpu):
     z = build(tmp_path / "dist")
     names = set(zipfile.ZipFile(z).namelist())
     assert {"Shaders/SSILVB.fx", "Shaders/SSILVB/Slices.fxh", "README.txt", "LICENSE.txt",
-            "Presets/Medium.ini", "Presets/README.md"} <= names
+            "Presets/quality/high-half.ini", "Presets/README.md"} <= names
     assert not any(n.startswith(("harness/", "tests/", "Shaders/baselines")) for n in names)
     root = tmp_path / "unpacked"
     zipfile.ZipFile(z).extractall(root)
@@ -25,9 +25,9 @@ def test_package_layout_and_unpacked_effect(tmp_path, gpu):
     c = compile_effect(effect, 64, 36, fx.reshade_macros(64, 36), include_dirs=[])
     assert [p.name for p in c.effect.technique().passes][0] == "ViewDepth"
     cap = synth.capture("demo-room", 64, 36, ao_radius=None)
-    res = run_effect(cap, effect, root / "Presets" / "Medium.ini", device=gpu, repeat=1, warmup=0)
+    res = run_effect(cap, effect, root / "Presets" / "quality" / "high-half.ini", device=gpu, repeat=1, warmup=0)
     assert np.isfinite(res.outputs["final"]).all()
-    for ini in (root / "Presets").glob("*.ini"):
+    for ini in (root / "Presets").rglob("*.ini"):
         read_preset(ini)
     readme = (root / "README.txt").read_text()
     for host in ("ReShade", "GShade", "vkBasalt"):

@@ -1,6 +1,6 @@
 """`ssilvb tune`: the configuration with the lowest error (of the final frame, by default) whose time fits a
-budget on the given captures (on the current device), written as a ReShadePreset.ini with the captures' depth
-and camera settings."""
+budget on the given captures (on the current device), written as a ReShadePreset.ini with the captures' camera
+settings (their depth settings belong in ReShade.ini: `depth_settings`)."""
 from __future__ import annotations
 
 import statistics
@@ -9,7 +9,7 @@ from pathlib import Path
 from .. import fx
 from ..capture import Capture
 from ..errors import HarnessError
-from ..preset import join_definitions, new_preset, read_preset
+from ..preset import join_definitions, new_preset, read_preset, update_definitions
 from ..run import INCLUDE_DIRS
 from . import run_bench
 from .configs import Config, builtin
@@ -75,16 +75,17 @@ def tune(captures: list[Capture], budget_ms: float, out: Path, candidates: list[
 
 
 def write_preset(cfg: Config, capture: Capture | None, out: Path) -> Path:
-    """A ReShadePreset.ini for SSILVB.fx: the capture's depth settings and camera (when given), the
-    configuration's definitions and uniform values. Onto an existing preset (a user's, with other effects)
-    these merge: other effects' techniques, sections and definitions stay as they were."""
+    """A ReShadePreset.ini for SSILVB.fx: the capture's camera (when given: the uniforms bound to its keys),
+    the configuration's definitions and uniform values. Onto an existing preset (a user's, with other effects)
+    these merge: other effects' techniques, sections and definitions stay as they were. The capture's depth
+    settings are not written (a preset's would override ReShade.ini's for every effect): `depth_settings`
+    says what ReShade.ini needs."""
     eff = fx.load_effect(cfg.effect, fx.reshade_macros(64, 64), INCLUDE_DIRS)
     # No comment lines: ReShade rewrites presets without them (tune prints why it chose the configuration).
     p = read_preset(out) if Path(out).is_file() else new_preset(out)
     name = Path(cfg.effect).name
-    defs = {**p.definitions(""), **(capture.definitions() if capture else {}), **cfg.defines}
-    if defs:
-        p.set(None, "PreprocessorDefinitions", join_definitions(defs))
+    if cfg.defines:
+        update_definitions(p, None, cfg.defines)
     entry = f"{cfg.technique}@{name}"
     for key in ("TechniqueSorting", "Techniques"):
         have = [t for t in p.root.get(key, ("", 0))[0].split(",") if t]
@@ -93,7 +94,12 @@ def write_preset(cfg: Config, capture: Capture | None, out: Path) -> Path:
     for uname, u in eff.uniforms.items():
         key = u.annotations.get("capture")
         if isinstance(key, str) and key in values and key != "ao_radius":
-            p.set(name, uname, float(values[key]))
+            p.set(name, uname, int(values[key]) if u.base in ("int", "uint") else float(values[key]))
     for uname, text in cfg.uniforms.items():
         p.set(name, uname, int(text) if eff.uniforms[uname].base in ("int", "uint") else float(text))
     return p.write()
+
+
+def depth_settings(capture: Capture) -> str:
+    """The line ReShade.ini's [GENERAL] section needs for this capture's game."""
+    return "PreprocessorDefinitions=" + join_definitions(capture.definitions())

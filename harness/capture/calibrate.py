@@ -336,9 +336,9 @@ def _normals(planes: np.ndarray, ty: np.ndarray, g: np.ndarray, aspect: float) -
 
 
 def _plane_error(surf_list, ty, g, aspect) -> np.ndarray:
-    """Weighted mean over plane pairs of min(angle from parallel or perpendicular, TRUNCATE)^2, degrees^2."""
+    """Per frame, the weighted mean over its plane pairs of min(angle from parallel or perpendicular,
+    TRUNCATE)^2 in degrees^2; summed over frames (independent evidence adds)."""
     total = np.zeros(len(ty))
-    weight = 0.0
     for s in surf_list:
         if len(s.planes) < 2:
             continue
@@ -348,17 +348,16 @@ def _plane_error(surf_list, ty, g, aspect) -> np.ndarray:
         dev = np.minimum(np.minimum(theta, 90.0 - theta), TRUNCATE_DEGREES)
         wgt = np.minimum.outer(s.plane_pixels, s.plane_pixels).astype(float)
         np.fill_diagonal(wgt, 0.0)
-        total += (dev ** 2 * wgt).sum((1, 2))
-        weight += wgt.sum()
-    return total / weight if weight else total
+        total += (dev ** 2 * wgt).sum((1, 2)) / wgt.sum()
+    return total
 
 
 def _sphere_error(surf_list, ty, g, aspect) -> np.ndarray:
-    """Mean over sphere candidates of (RMS distance from the best-fitting sphere / the region's RMS extent)^2,
-    each capped at 0.05^2 (a region no sphere fits says nothing)."""
+    """Per frame, the mean over its sphere candidates of (RMS distance from the best-fitting sphere / the
+    region's RMS extent)^2, each capped at 0.05^2 (a region no sphere fits says nothing); summed over frames."""
     total = np.zeros(len(ty))
-    count = 0
     for s in surf_list:
+        frame = np.zeros(len(ty))
         for x, y, w in s.spheres:
             z = 1.0 / ((1.0 - g)[:, None] * w[None] + g[:, None])                  # (M, N), near units
             p = np.stack([x[None] * (ty * aspect)[:, None] * z, y[None] * ty[:, None] * z, z], -1)
@@ -375,9 +374,9 @@ def _sphere_error(surf_list, ty, g, aspect) -> np.ndarray:
             # sphere, which a division by the radius would reward
             extent = np.sqrt(((p - p.mean(1, keepdims=True)) ** 2).sum(-1).mean(-1))
             rel = np.sqrt((e ** 2).mean(-1)) / extent
-            total += np.minimum(np.where(r2 > 0, rel, 1.0), 0.05) ** 2
-            count += 1
-    return total / count if count else total
+            frame += np.minimum(np.where(r2 > 0, rel, 1.0), 0.05) ** 2
+        total += frame / max(len(s.spheres), 1)
+    return total
 
 
 def _error(surf_list, fov, g, aspect) -> np.ndarray:

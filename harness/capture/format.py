@@ -77,9 +77,10 @@ class Capture:
         return {k: _macro(v) for k, v in self.reshade_depth.items()}
 
     def values(self) -> dict:
-        """Metadata an effect may bind uniforms to with `capture = "<key>"`: the camera keys, and
-        `ao_radius` (the radius the AO reference was rendered with) when there is one."""
-        out = dict(self.camera)
+        """Metadata an effect may bind uniforms to with `capture = "<key>"`: the camera keys, `fov_input` 0
+        (what a capture's FOV measures: the vertical angle), and `ao_radius` (the radius the AO reference was
+        rendered with) when there is one."""
+        out = {**self.camera, "fov_input": 0}
         if "ao" in self.reference_info:
             out["ao_radius"] = self.reference_info["ao"]["radius"]
         return out
@@ -138,10 +139,11 @@ def _check_metadata(meta, require_camera: bool = True) -> list[str]:
         p.append(f"{meta['width']}x{meta['height']} exceeds the limit of {MAX_PIXELS} pixels")
     cam = meta.get("camera", None if require_camera else {})
     if not isinstance(cam, dict):
-        p.append("'camera' must be an object with fov_y_degrees (and near, far)")
+        p.append("'camera' must be an object with fov_y_degrees (and near, far); `ssilvb calibrate CAPTURE "
+                 "--write-capture` infers them from the frame")
     else:
         if "fov_y_degrees" not in cam and require_camera:
-            p.append("camera.fov_y_degrees is required")
+            p.append("camera.fov_y_degrees is required (`ssilvb calibrate CAPTURE --write-capture` infers it)")
         for k, v in cam.items():
             if k not in CAMERA_KEYS:
                 p.append(f"camera.{k} is not a known key ({', '.join(CAMERA_KEYS)})")
@@ -298,7 +300,7 @@ def round_mantissa(a: np.ndarray, bits: int) -> np.ndarray:
 
 def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, camera: dict,
                   reshade_depth: dict, colour_encoding: str = "srgb", description: str = "",
-                  overwrite: bool = False, references: dict | None = None) -> Path:
+                  overwrite: bool = False, references: dict | None = None, require_camera: bool = True) -> Path:
     """Write a capture atomically: into a temporary sibling folder, then renamed into place. `references`:
     name -> (array, metadata dict), e.g. {"ao": (ao, {"radius": 1.5, "rays": 256})}."""
     folder = Path(folder)
@@ -314,7 +316,9 @@ def write_capture(folder: str | Path, colour: np.ndarray, depth: np.ndarray, cam
     if references:
         meta["references"] = {name: {"file": f"reference_{name}.exr", **info}
                               for name, (_, info) in references.items()}
-    problems = _check_metadata(meta)
+    if not camera and not require_camera:
+        del meta["camera"]
+    problems = _check_metadata(meta, require_camera)
     if colour.shape[:2] != (h, w):
         problems.append(f"colour is {colour.shape[1]}x{colour.shape[0]}, depth is {w}x{h}")
     if problems:

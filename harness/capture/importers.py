@@ -9,6 +9,7 @@ decodes with RESHADE_DEPTH_INPUT_IS_REVERSED=0 and that far plane.
 """
 from __future__ import annotations
 
+import math
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,19 +47,43 @@ def linearised_to_standard(lin: np.ndarray, far_plane: float) -> np.ndarray:
     return (lin * far_plane / (1 - lin + lin * far_plane)).astype(np.float32)
 
 
+def depth_quantisation(depth: np.ndarray) -> str | None:
+    """Why a depth image looks quantised (8-bit, or far fewer levels than pixels), or None. Hardware depth is
+    24- or 32-bit: an image saved at 8 or 16 bits holds terraces, which the effect takes for steps."""
+    d = np.asarray(depth)
+    levels = np.unique(d[(d > 0) & (d < 1)]).size if d.size else 0
+    pixels = int(((d > 0) & (d < 1)).sum())
+    if pixels >= 1024 and levels <= 256:
+        return (f"only {levels} distinct depth values over {pixels} pixels: 8-bit depth? Save the depth buffer "
+                "as 32-bit float; AO and indirect light from terraced depth are banded")
+    if pixels >= 1 << 16 and levels < pixels / 64:
+        return (f"only {levels} distinct depth values over {pixels} pixels: quantised depth (16-bit?), the AO "
+                "from it may be banded")
+    return None
+
+
 def _image_depth(depth_file: Path, meta_file: Path | None) -> tuple[np.ndarray, float | None]:
     """Depth in the first channel of an image; the add-on records no field of view."""
     return _read_image(depth_file)[..., 0], None
 
 
 def _npy_depth(depth_file: Path, meta_file: Path | None) -> tuple[np.ndarray, float | None]:
-    """Depth as .npy; the field of view from meta.json's fov_v_degrees, when given."""
+    """Depth as .npy; the field of view from meta.json's fov_v_degrees, or from its fov_h_degrees at the
+    depth image's aspect (tan(v / 2) = tan(h / 2) * height / width), when given."""
     depth, fov = _read_npy(depth_file), None
     if meta_file is not None:
         meta = read_json(Path(meta_file), "reshade_cv metadata")
-        v = meta.get("fov_v_degrees") if isinstance(meta, dict) else None
-        if isinstance(v, (int, float)):
+        meta = meta if isinstance(meta, dict) else {}
+        v, h = meta.get("fov_v_degrees"), meta.get("fov_h_degrees")
+        for key, val in (("fov_v_degrees", v), ("fov_h_degrees", h)):
+            if val is not None and not (isinstance(val, (int, float)) and not isinstance(val, bool)
+                                        and 1 <= val <= 179):
+                raise CaptureError(f"{meta_file}: {key} must be a number of degrees from 1 to 179, got {val!r}")
+        if v is not None:
             fov = float(v)
+        elif h is not None:
+            rows, cols = depth.shape
+            fov = math.degrees(2 * math.atan(math.tan(math.radians(h) / 2) * rows / cols))
     return depth, fov
 
 
@@ -98,7 +123,7 @@ IMPORTERS = {
         "cot6/reshade-addons addon-screenshot, depth as a float TIFF, non-linear and un-reversed (linearised with "
         "a far plane of 1: standard hardware depth), colour as PNG or BMP", _image_depth, _seri14_depth),
     "reshade-cv": Importer(
-        "jasonbunk/reshade_cv, depth as .npy read without pickle, meta.json with fov_v_degrees",
+        "jasonbunk/reshade_cv, depth as .npy read without pickle, meta.json with fov_v_degrees or fov_h_degrees",
         _npy_depth, _raw_depth),
 }
 
@@ -106,15 +131,26 @@ IMPORTERS = {
 def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path | None = None,
                    meta_file: Path | None = None, fov: float | None = None, depth_mode: str = "linearised",
                    reversed_depth: bool = False, upside_down: bool = False, far_plane: float = 1000.0,
-                   near: float | None = None, overwrite: bool = False) -> Path:
+                   near: float | None = None, overwrite: bool = False, encoding: str = "srgb",
+                   warnings: list | None = None) -> Path:
+    """Write a capture from an add-on's files. Without a field of view (none given, none recorded) the capture
+    has no camera yet: `ssilvb calibrate CAPTURE --write-capture` infers it. `encoding`: "srgb" for an SDR
+    back buffer, "linear" for an HDR (scRGB) one. `warnings` receives what the frame makes doubtful."""
     importer = IMPORTERS.get(source)
     if importer is None:
         raise CaptureError(f"unknown source {source!r} ({', '.join(IMPORTERS)})")
+    if encoding not in ("srgb", "linear"):
+        raise CaptureError(f"--encoding must be srgb or linear, not {encoding!r}")
+    notes = [] if warnings is None else warnings
     depth, recorded_fov = importer.read(depth_file, meta_file)
     if fov is None:
         fov = recorded_fov
     if fov is None:
-        raise CaptureError(f"{depth_file}: the source records no field of view: pass --fov")
+        notes.append(f"{depth_file}: the source records no field of view and none was given (--fov): the capture "
+                     "has no camera yet; `ssilvb calibrate CAPTURE --write-capture` infers it")
+    quantised = depth_quantisation(depth)
+    if quantised:
+        notes.append(f"{depth_file}: {quantised}")
     h, w = depth.shape
     if colour_file is not None:
         colour = _read_image(colour_file)
@@ -130,7 +166,7 @@ def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path |
     settings = {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": int(is_upside_down),
                 "RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": float(far_plane),
                 "RESHADE_DEPTH_INPUT_IS_REVERSED": int(is_reversed)}
-    camera = {"fov_y_degrees": float(fov)}
+    camera = {} if fov is None else {"fov_y_degrees": float(fov)}
     if near is not None:
         camera["near"] = float(near)
     # Written beside `out` and validated there first: a capture that would fail validation is never left behind
@@ -141,9 +177,9 @@ def import_capture(source: str, out: Path, depth_file: Path, colour_file: Path |
     shutil.rmtree(staging, ignore_errors=True)
     try:
         try:
-            write_capture(staging, colour, depth, camera, settings, "srgb",
-                          f"imported from {source}: {depth_file.name}")
-            load_capture(staging)
+            write_capture(staging, colour, depth, camera, settings, encoding,
+                          f"imported from {source}: {depth_file.name}", require_camera=fov is not None)
+            load_capture(staging, require_camera=fov is not None)
         except CaptureError as e:
             raise CaptureError(str(e).replace(str(staging), str(out))) from None
         if out.exists():
