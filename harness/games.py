@@ -54,7 +54,7 @@ def create(out: Path, captures: list[str], budget_ms: float, eye_height: float |
         depth = join_definitions({k: _macro(v) for k, v in settings["reshade_depth"].items()})
         write_text(tmp / "depth-settings.ini", f"[{RESHADE_INI_SECTION}]\nPreprocessorDefinitions={depth}\n")
         write_text(tmp / "calibration.json", json.dumps(result.json(), indent=2) + "\n")
-        write_text(tmp / "README.md", _readme(out.name, captures, settings, result, cfg, summary, budget_ms,
+        write_text(tmp / "README.md", _readme(out, captures, settings, result, cfg, summary, budget_ms,
                                               budget_model, eye_height, known_distance, fov))
         if out.exists():
             shutil.rmtree(out)
@@ -95,7 +95,8 @@ def _agreed(result, names: list[str]) -> dict:
     return out
 
 
-def _readme(name, captures, settings, result, cfg, summary, budget_ms, budget_model, eye_height, known, fov):
+def _readme(out, captures, settings, result, cfg, summary, budget_ms, budget_model, eye_height, known, fov):
+    name = Path(out).name
     args = " ".join(str(c) for c in captures)
     given = (f" --eye-height {eye_height:g}" if eye_height else "")
     given += f" --known-distance {known[0]:g} {known[1]:g} {known[2]:g}" if known else ""
@@ -112,7 +113,7 @@ def _readme(name, captures, settings, result, cfg, summary, budget_ms, budget_mo
 Made from {len(captures)} frame{'s' if len(captures) > 1 else ''} of the game by
 
 ```sh
-ssilvb preset create {name} {args}{given} --budget-ms {budget_ms:g}{model}
+ssilvb preset create {out} {args}{given} --budget-ms {budget_ms:g}{model}
 ```
 
 ## Install

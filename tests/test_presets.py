@@ -33,7 +33,10 @@ def test_malformed_preset_names_file_and_line(tmp_path):
         read_preset(p)
 
 
-@pytest.mark.parametrize("path", sorted((REPO / "presets").rglob("*.ini")), ids=lambda p: p.name)
+SHIPPED = sorted(p for p in (REPO / "presets").rglob("*.ini") if p.name != "depth-settings.ini")
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: str(p.relative_to(REPO / "presets")))
 def test_shipped_presets_name_only_what_the_effect_declares(path):
     pr = read_preset(path)
     eff = fx.load_effect(DEFAULT_EFFECT, {**fx.reshade_macros(320, 180), **pr.definitions("SSILVB.fx")})
@@ -42,6 +45,39 @@ def test_shipped_presets_name_only_what_the_effect_declares(path):
     for name, (text, where) in values.items():
         assert name in eff.uniforms, f"{where}: {name} is not declared by SSILVB.fx"
         parse_uniform_value(eff.uniforms[name], text, where)  # raises when out of the annotated range
+
+
+def test_shipped_presets_hold_no_depth_settings():
+    """Depth settings are ReShade.ini's: a preset's would override the user's for every effect."""
+    for path in SHIPPED:
+        assert not any(k.startswith("RESHADE_DEPTH_") for k in read_preset(path).definitions("SSILVB.fx")), path
+
+
+@pytest.mark.parametrize("game", sorted(p.parent for p in (REPO / "presets" / "games").glob("*/SSILVB.ini")),
+                         ids=lambda p: p.name)
+def test_a_game_folder_agrees_with_the_frames_it_was_made_from(game):
+    """The worked example was made from bundled captures whose settings are known: what calibrate wrote must
+    be them (FOV within 1 degree, near within 5 %, the flags exact, the far plane decoding depth within 1 %)."""
+    import json
+
+    from harness.capture import load_capture
+    from harness.preset import global_definitions
+    made_by = (game / "README.md").read_text().split("ssilvb preset create ", 1)[1].split("\n", 1)[0].split()
+    frames = [REPO / a for a in made_by[1:] if a.startswith("captures/")]
+    assert frames, "the README names the frames the folder was made from"
+    depth = global_definitions(read_preset(game / "depth-settings.ini"))
+    assert all(k.startswith("RESHADE_DEPTH_") for k in depth)
+    u = read_preset(game / "SSILVB.ini").uniforms("SSILVB.fx")
+    for folder in frames:
+        cap = load_capture(folder)
+        assert abs(float(u["SSILVB_FovY"][0]) - cap.camera["fov_y_degrees"]) <= 1
+        assert abs(float(u["SSILVB_NearPlane"][0]) / cap.camera["near"] - 1) <= 0.05
+        for k, v in cap.reshade_depth.items():
+            if k.endswith("FAR_PLANE"):
+                assert float(depth[k]) >= v / 1.01 if v >= 1e6 else abs(float(depth[k]) / v - 1) < 0.01
+            else:
+                assert depth[k] == str(v), k
+    assert set(json.loads((game / "calibration.json").read_text())) == {f.name for f in frames}
 
 
 REAL_LIKE = [

@@ -489,37 +489,14 @@ def _frame_flags(frame: Frame) -> tuple[dict[str, Finding], np.ndarray, _Surface
     return found, r, _surfaces(r, w), w
 
 
-def calibrate(frames: list[Frame], eye_height: float | None = None,
-              known_distance: tuple[float, float, float] | None = None, fov: float | None = None,
-              progress=None) -> Calibration:
-    """Infer every frame's depth settings, and the FOV, far plane and near plane the frames share (one game,
-    one camera). `known_distance`: (x pixel, y pixel, view depth) of one frame, the first; `fov`: a vertical
-    FOV the user knows, in degrees, used instead of inferred."""
-    if not frames:
-        raise CaptureError("calibrate needs at least one frame")
-    shapes = {f.depth.shape for f in frames}
-    if len(shapes) > 1:
-        raise CaptureError("calibrate's frames must share one size (one game, one resolution)")
-    h, wd = frames[0].depth.shape
-    aspect = wd / h
-    out = Calibration()
-    per = []
-    for f in frames:
-        if progress:
-            progress(f"{f.name}: depth flags")
-        found, r, surf, w = _frame_flags(f)
-        out.frames[f.name] = found
-        per.append((found, r, surf, w))
-    surf_list = [p[2] for p in per]
-    if progress:
-        progress("field of view and far plane")
-    _keep_spheres(surf_list, aspect)
+def _shared(per, surf_list, aspect, fov, n_frames):
+    """The FOV and far plane the frames share: (findings, best FOV or None, 1 / far or None)."""
     n_planes = sum(len(s.planes) for s in surf_list)
     n_spheres = sum(len(s.spheres) for s in surf_list)
     shared: dict[str, Finding] = {}
     if n_planes < 2 and not n_spheres:
-        reason = (f"{n_planes} plane{'s' if n_planes != 1 else ''} and no sphere in {len(frames)} "
-                  f"frame{'s' if len(frames) > 1 else ''}: no angle to measure")
+        reason = (f"{n_planes} plane{'s' if n_planes != 1 else ''} and no sphere in {n_frames} "
+                  f"frame{'s' if n_frames > 1 else ''}: no angle to measure")
         shared["camera.fov_y_degrees"] = Finding(fov, 1.0 if fov else 0.0, "given" if fov else reason)
         shared[f"reshade_depth.{FAR_KEY}"] = Finding(None, 0.0, reason)
         g = None
@@ -572,6 +549,39 @@ def calibrate(frames: list[Frame], eye_height: float | None = None,
                                                          span)
         if best_fov is None:
             g = g if giv is not None else None
+    return shared, best_fov, g
+
+
+def calibrate(frames: list[Frame], eye_height: float | None = None,
+              known_distance: tuple[float, float, float] | None = None, fov: float | None = None,
+              progress=None) -> Calibration:
+    """Infer every frame's depth settings, and the FOV, far plane and near plane the frames share (one game,
+    one camera). `known_distance`: (x pixel, y pixel, view depth) of one frame, the first; `fov`: a vertical
+    FOV the user knows, in degrees, used instead of inferred."""
+    if not frames:
+        raise CaptureError("calibrate needs at least one frame")
+    shapes = {f.depth.shape for f in frames}
+    if len(shapes) > 1:
+        raise CaptureError("calibrate's frames must share one size (one game, one resolution)")
+    h, wd = frames[0].depth.shape
+    aspect = wd / h
+    out = Calibration()
+    per = []
+    for f in frames:
+        if progress:
+            progress(f"{f.name}: depth flags")
+        found, r, surf, w = _frame_flags(f)
+        out.frames[f.name] = found
+        per.append((found, r, surf, w))
+    surf_list = [p[2] for p in per]
+    if progress:
+        progress("field of view and far plane")
+    _keep_spheres(surf_list, aspect)
+    shared, best_fov, g = _shared(per, surf_list, aspect, fov, len(frames))
+    if len(frames) > 1:
+        _check_agreement(shared, per, aspect, fov, [f.name for f in frames])
+        best_fov = best_fov if shared["camera.fov_y_degrees"].value is not None else None
+        g = g if shared[f"reshade_depth.{FAR_KEY}"].value is not None else None
     # Near plane: one known length.
     near = _near(per, frames, best_fov, g, aspect, eye_height, known_distance)
     for name in out.frames:
@@ -582,6 +592,26 @@ def calibrate(frames: list[Frame], eye_height: float | None = None,
             out.frames[name]["camera.far"] = Finding(float(f"{fv * nv:.4g}"), min(near.confidence, shared[
                 f"reshade_depth.{FAR_KEY}"].confidence), "near plane x far-plane setting")
     return out
+
+
+def _check_agreement(shared, per, aspect, fov, names) -> None:
+    """Frames of one game share the FOV and far plane: where two frames alone give intervals that do not
+    overlap, the joint value is no measurement (frames of two games, or a zoom), and becomes unknown."""
+    alone = [_shared([p], [p[2]], aspect, fov, 1)[0] for p in per]
+    for key in ("camera.fov_y_degrees", f"reshade_depth.{FAR_KEY}"):
+        if shared[key].value is None or (key == "camera.fov_y_degrees" and fov):
+            continue
+        got = [(n, a[key]) for n, a in zip(names, alone, strict=True) if a[key].value is not None and a[key].interval]
+        for i, (n1, f1) in enumerate(got):
+            for n2, f2 in got[i + 1:]:
+                (a1, b1), (a2, b2) = f1.interval, f2.interval
+                if b1 < a2 or b2 < a1:
+                    shared[key] = Finding(None, 0.0, f"the frames disagree: {n1} alone gives {f1.value:g} "
+                                                     f"[{a1:.4g}, {b1:.4g}], {n2} {f2.value:g} [{a2:.4g}, "
+                                                     f"{b2:.4g}] (frames of one game and one camera share it)")
+                    break
+            if shared[key].value is None:
+                break
 
 
 def _axis_aligned(surf_list, fov, g, aspect) -> bool:

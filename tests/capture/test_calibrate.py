@@ -232,3 +232,20 @@ def test_known_distance_gives_the_near_plane_without_the_fov(tmp_path):
     near = found.frames["box-corner"]["camera.near"]
     assert found.frames["box-corner"]["camera.fov_y_degrees"].value is None
     assert abs(near.value / cap.camera["near"] - 1) <= 0.01, near
+
+
+def test_frames_of_one_game_add_up_and_frames_of_two_disagree():
+    """Six bundled frames share one camera: together they give its FOV (only border-light has a sphere) and an
+    infinite far plane. demo-room (60 degrees) and hdr-plaza (50) do not: calibrate says they disagree."""
+    names = ["border-light", "columns", "creases", "pole", "shelves", "stairs-below"]
+    frames = [Frame(n, load_capture(REPO / "captures" / n).depth, load_capture(REPO / "captures" / n).colour)
+              for n in names]
+    together = calibrate(frames, eye_height=1.5).frames
+    for n in names:
+        assert abs(together[n]["camera.fov_y_degrees"].value - 60) <= 1
+        assert together[n][f"reshade_depth.{FAR_KEY}"].value >= 1e6
+        assert abs(together[n]["camera.near"].value / 0.1 - 1) <= 0.05
+    two = [Frame(n, load_capture(REPO / "captures" / n).depth, load_capture(REPO / "captures" / n).colour)
+           for n in ("demo-room", "hdr-plaza")]
+    apart = calibrate(two).frames["hdr-plaza"]
+    assert apart["camera.fov_y_degrees"].value is None and "disagree" in apart["camera.fov_y_degrees"].evidence
