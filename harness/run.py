@@ -36,6 +36,9 @@ REPO = Path(__file__).resolve().parent.parent
 DEFAULT_EFFECT = REPO / "shaders" / "SSILVB.fx"
 # Like ReShade's effect search path: includes resolve against the effect's folder, then these.
 INCLUDE_DIRS = [REPO / "shaders"]
+# ReShade.fxh and ReShadeUI.fxh written for this project (shaders/reshade/): searched last for every effect,
+# after its own folder and the include folders, as a ReShade installation provides its own.
+RESHADE_HEADERS = REPO / "shaders" / "reshade"
 
 
 @dataclass
@@ -169,6 +172,7 @@ def compile_effect(effect_path: str | Path = DEFAULT_EFFECT, width: int = 1920, 
     t0 = time.perf_counter()
     defs = definitions if definitions is not None else fx.reshade_macros(width, height)
     dirs = default_include_dirs(effect_path) if include_dirs is None else include_dirs
+    dirs = [*dirs, RESHADE_HEADERS] if RESHADE_HEADERS not in dirs else list(dirs)
     path = Path(effect_path).resolve()
     key = (str(path), tuple(sorted(defs.items())), technique, tuple(str(d) for d in dirs),
            fx.source_fingerprint(dict.fromkeys(Path(d).resolve() for d in (path.parent, *dirs)))

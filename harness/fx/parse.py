@@ -213,8 +213,7 @@ def _output_items(text, where: str, values: bool = False) -> list[tuple[str, str
 # Parser
 
 _TOP_KEYWORDS = {"texture", "texture1D", "texture2D", "texture3D", "sampler", "sampler1D", "sampler2D",
-                 "sampler3D", "storage", "storage1D", "storage2D", "storage3D", "uniform", "technique",
-                 "namespace"}
+                 "sampler3D", "storage", "storage1D", "storage2D", "storage3D", "uniform", "technique"}
 _UNSUPPORTED_INTRINSICS = {
     "tex2Dgather": "texture gathers", "tex2DgatherR": "texture gathers", "tex2DgatherG": "texture gathers",
     "tex2DgatherB": "texture gathers", "tex2DgatherA": "texture gathers", "tex2Dstore": "storage writes",
@@ -544,7 +543,9 @@ def check_brackets(pre: Preprocessed, toks: list[Tok]) -> None:
 
 
 def parse(pre: Preprocessed, path: str) -> Effect:
-    """Split a preprocessed effect into its declarations and its HLSL code."""
+    """Split a preprocessed effect into its declarations and its HLSL code (namespaces flattened first)."""
+    from .namespaces import flatten
+    pre = flatten(pre)
     toks = tokenize(pre)
     check_brackets(pre, toks)
     p = _Parser(pre, toks, path)
@@ -558,8 +559,6 @@ def parse(pre: Preprocessed, path: str) -> Effect:
             start_tok = t
             p.i += 1
             kw = t.text
-            if kw == "namespace":
-                raise FxError("namespaces are outside the supported subset", p.where(t))
             if kw.startswith("storage"):
                 raise FxError("storage objects are outside the supported subset (no compute)", p.where(t))
             replacement = ""

@@ -7,6 +7,7 @@ backslash inside a string literal is replaced by a marker, and `parse.py` turns 
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import re
 import shutil
@@ -120,10 +121,9 @@ def _include_graph(effect: Path, roots: list[Path]) -> tuple[dict[Path, set] | N
     def visit(f: Path) -> list[Path] | None:
         nonlocal whole
         stack.append(f)
-        for r in roots:
+        for r in roots:  # under every root that holds it: nested roots (shaders/, shaders/reshade/) each stage it
             if f.is_relative_to(r):
                 found[r].add(f)
-                break
         src = text(f)
         whole = whole or bool(re.search(r'^[ \t]*#[ \t]*include[ \t]*[^"\s]', src, re.MULTILINE))
         for name in _INCLUDE.findall(src):
@@ -161,12 +161,26 @@ def _stage(root: Path, dest: Path, only: set | None = None) -> None:
         # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
         # line keeps every line number.
         text = _PRAGMA_MESSAGE.sub("", text)
+        text = _pragma_once(text, str(src.relative_to(root)))
         text = _STRING.sub(lambda m: m.group(0).replace('\\"', QUOTE_MARK).replace("\\", BACKSLASH_MARK), text)
         out = dest / src.relative_to(root)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text, encoding="utf-8")
 
 
+def _pragma_once(text: str, name: str) -> str:
+    """glslang's preprocessor ignores `#pragma once` ("not implemented"): turn it into an include guard, with a
+    `#line` so that every later line keeps its number."""
+    lines = text.split("\n")
+    for i, line in enumerate(lines):
+        if _PRAGMA_ONCE.match(line):
+            guard = "__SSILVB_ONCE_" + hashlib.sha1(name.encode()).hexdigest()[:12]
+            lines[i] = f"#ifndef {guard}\n#define {guard}\n#line {i + 2}"
+            return "\n".join(lines) + ("" if text.endswith("\n") else "\n") + "#endif\n"
+    return text
+
+
+_PRAGMA_ONCE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+once\b")
 _PRAGMA_MESSAGE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+message\b.*$", re.MULTILINE)
 _INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
 _GUARD = re.compile(r"^\s*(?:(?://[^\n]*|/\*.*?\*/)\s*)*#\s*(?:ifndef|pragma\s+once|if\s+!\s*defined)", re.DOTALL)

@@ -1,0 +1,2 @@
+#pragma once
+static const float OnceA = 0.25;

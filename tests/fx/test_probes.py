@@ -1,0 +1,88 @@
+"""Probe effects, one construct of ReShade's FX language each (tests/data/probes/), run through the harness
+and checked against the output they must give. They are the shape community effects have: ReShade.fxh,
+namespaces, #pragma once."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from harness.capture import load_capture, synth
+from harness.errors import FxError
+from harness.run import run_effect
+
+REPO = Path(__file__).resolve().parents[2]
+PROBES = REPO / "tests" / "data" / "probes"
+
+
+@pytest.fixture(scope="module")
+def frame():
+    return synth.capture("demo-room", 32, 18, ao_radius=None)
+
+
+def test_namespaces_resolve_as_in_reshade(frame, gpu):
+    res = run_effect(frame, PROBES / "namespaces.fx", device=gpu, repeat=1, warmup=0)
+    out = res.outputs["Out"]
+    assert np.allclose(out[..., 0], 1.5) and np.allclose(out[..., 1], 0.25) and np.allclose(out[..., 3], 3.0)
+    assert np.allclose(out[..., 2], frame.colour[..., 0], atol=1e-3)  # ReShade::BackBuffer is the frame
+    res = run_effect(frame, PROBES / "namespaces.fx", uniforms={"Gain": "1.0"}, device=gpu, repeat=1, warmup=0)
+    assert np.allclose(res.outputs["Out"][..., 0], 0.5)
+
+
+def test_pragma_once_includes_a_header_once(frame, gpu):
+    res = run_effect(frame, PROBES / "once" / "once.fx", device=gpu, repeat=1, warmup=0)
+    assert np.allclose(res.outputs["Out"][..., 0], 0.75)
+
+
+def test_a_pragma_once_header_keeps_its_line_numbers(tmp_path):
+    """The guard the harness writes for #pragma once adds no line: an error still names its own line."""
+    (tmp_path / "h.fxh").write_text("#pragma once\nstatic const float A = 1.0;\nstatic const float B = undefined_x;\n")
+    (tmp_path / "e.fx").write_text('#include "h.fxh"\n#include "ReShade.fxh"\nfloat4 PS(float4 p : SV_Position) : '
+                                   "SV_Target { return B; }\ntechnique T { pass { VertexShader = PostProcessVS; "
+                                   "PixelShader = PS; } }\n")
+    from harness.run import compile_effect
+    with pytest.raises(FxError, match=r"h\.fxh:3"):
+        compile_effect(tmp_path / "e.fx", 16, 16)
+
+
+SETTINGS = [
+    {},
+    {"RESHADE_DEPTH_INPUT_IS_REVERSED": "0"},
+    {"RESHADE_DEPTH_INPUT_IS_REVERSED": "0", "RESHADE_DEPTH_INPUT_IS_LOGARITHMIC": "1"},
+    {"RESHADE_DEPTH_INPUT_IS_LOGARITHMIC": "1"},
+    {"RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN": "1", "RESHADE_DEPTH_INPUT_IS_MIRRORED": "1"},
+    {"RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": "10000000.0"},
+    {"RESHADE_DEPTH_LINEARIZATION_FAR_PLANE": "50.0", "RESHADE_DEPTH_MULTIPLIER": "0.9"},
+    {"RESHADE_DEPTH_INPUT_X_SCALE": "0.5", "RESHADE_DEPTH_INPUT_Y_SCALE": "0.75", "RESHADE_DEPTH_INPUT_X_OFFSET": "0.2",
+     "RESHADE_DEPTH_INPUT_Y_OFFSET": "-0.1"},
+    {"RESHADE_DEPTH_INPUT_X_PIXEL_OFFSET": "3", "RESHADE_DEPTH_INPUT_Y_PIXEL_OFFSET": "-2"},
+]
+
+
+@pytest.mark.parametrize("defs", SETTINGS, ids=lambda d: ",".join(f"{k[14:]}={v}" for k, v in d.items()) or "defaults")
+def test_reshade_fxh_linearises_depth_as_ssilvb_does(defs, gpu):
+    """ReShade::GetLinearizedDepth and SSILVB's linearisation of the same texel agree within 1e-6 under every
+    depth setting; without a lookup offset both equal ReShade's formula in float64 (to float32 rounding)."""
+    cap = load_capture(REPO / "captures" / "game-ao")  # logarithmic standard depth: values in the whole range
+    res = run_effect(cap, PROBES / "depth.fx", defines=defs, device=gpu, repeat=1, warmup=0,
+                     include_dirs=[REPO / "shaders"])
+    out = res.outputs["Out"]
+    assert np.abs(out[..., 0] - out[..., 1]).max() <= 1e-6
+    if not any("OFFSET" in k or "SCALE" in k for k in defs):
+        from harness.capture.calibrate import FAR_KEY, FLAG_KEYS
+        s = {**cap.reshade_depth, **{k: float(v) for k, v in defs.items()}}  # the capture's, then -D's
+        raw = cap.depth.astype(np.float64) * s.get("RESHADE_DEPTH_MULTIPLIER", 1)
+        if s.get(FLAG_KEYS["upside_down"]):
+            raw = raw[::-1]
+        if s.get(FLAG_KEYS["mirrored"]):
+            raw = raw[:, ::-1]
+        d = np.expm1(raw * np.log1p(0.01)) / 0.01 if s.get(FLAG_KEYS["logarithmic"]) else raw
+        d = 1 - d if s.get(FLAG_KEYS["reversed"], 1) else d
+        far = s.get(FAR_KEY, 1000.0)
+        den = far - d * (far - 1)
+        lin = d / den  # ReShade's formula as written, in float64
+        # float32 holds d to 6e-8 (a few roundings on the way: 8 of them), and dlin/dd = F / den^2: near the far
+        # plane of a standard buffer that is the float32 result's own uncertainty, whoever computes it
+        tol = 1e-6 + 8 * 6e-8 * far / den ** 2
+        assert (np.abs(out[..., 0] - lin) <= tol).all(), np.abs(out[..., 0] - lin).max()
