@@ -56,7 +56,8 @@ def cmd_run(a) -> int:
     reported = 0
     for i, (cap, out) in enumerate(zip(caps, outs, strict=True), 1):
         res = run_effect(cap, a.effect, a.preset, defines, values, a.device, repeat=a.repeat,
-                         validation=a.validation, include_dirs=_includes(a), reshade_ini=a.reshade_ini)
+                         validation=a.validation, include_dirs=_includes(a), reshade_ini=a.reshade_ini,
+                         technique=a.technique, frames=a.frames, frame_ms=a.frame_ms)
         write_outputs(res, out, a.effect)
         passes = "  ".join(f"{k} {v:.2f}" for k, v in res.pass_ms.items())
         over = sum(res.harness_ms.get(k, 0) for k in ("setup", "upload", "readback"))
@@ -557,6 +558,13 @@ def _add_run(sub, default_effect: str) -> None:
     r.add_argument("--out", default="out", help="output folder (one subfolder per capture)")
     r.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     r.add_argument("--repeat", type=_positive, default=3, help="timed runs after one warm-up (default 3)")
+    r.add_argument("--technique", metavar="NAME", help="the technique to run (default: the first declared); "
+                                                       "'all': every one in declaration order, as ReShade's list")
+    r.add_argument("--frames", type=_positive, metavar="N",
+                   help="run N consecutive frames, all timed, instead of a warm-up and --repeat: framecount and "
+                        "timer advance and render targets keep what the last frame left (effects that accumulate)")
+    r.add_argument("--frame-ms", type=float, default=1000.0 / 60.0, metavar="MS",
+                   help="the frame time the frametime and timer sources advance by (default 16.67, 60 Hz)")
     r.add_argument("--validation", action="store_true", help="enable the Khronos validation layer")
     r.set_defaults(func=cmd_run)
 

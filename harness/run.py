@@ -31,6 +31,7 @@ from .errors import HarnessError, PresetError
 from .gpu import Device, EffectRunner
 from .io import write_image, write_text
 from .preset import global_definitions, read_preset
+from .sources import FRAME_MS, Clock
 
 REPO = Path(__file__).resolve().parent.parent
 DEFAULT_EFFECT = REPO / "shaders" / "SSILVB.fx"
@@ -265,11 +266,15 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
                defines: dict | None = None, uniforms: dict | None = None, device: str | Device = "auto",
                repeat: int = 3, warmup: int = 1, read: bool = True, validation: bool = False,
                modern_host: bool = True, technique: str | None = None,
-               include_dirs: list | None = None, reshade_ini: str | Path | None = None) -> RunResult:
+               include_dirs: list | None = None, reshade_ini: str | Path | None = None,
+               frames: int | None = None, frame_ms: float = FRAME_MS) -> RunResult:
     """Run the effect's technique over one capture. `device` is a kind ("auto", "cpu", "gpu") or an open
     Device (reused across calls: its validation messages accumulate in Device.messages). `include_dirs`: the
     include search path after the effect's own folder (compile_effect). `reshade_ini`: a ReShade.ini whose
-    [GENERAL] PreprocessorDefinitions apply as the global ones (over the capture's)."""
+    [GENERAL] PreprocessorDefinitions apply as the global ones (over the capture's). Every run is a new frame
+    of the game: `source = "..."` uniforms advance (harness.sources), render targets keep what the last frame
+    left. `frames`: run exactly that many frames, all timed (for effects that accumulate), instead of
+    `warmup` + `repeat`."""
     p = read_preset(preset) if preset else None
     global_defs = global_definitions(read_preset(reshade_ini)) if reshade_ini else {}
     effect_name = Path(effect_path).name
@@ -279,6 +284,12 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
                                def_sources, str(preset), global_defs, str(reshade_ini))
     compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique, include_dirs)
     values = resolve_uniforms(compiled.effect, capture, preset_values, uniforms or {}, uniform_sources)
+    clock = Clock(compiled.effect, capture.width, capture.height, frame_ms)
+    uniform_sources.update({n: f"runtime ({u.source})" for n, u in compiled.effect.uniforms.items() if u.source})
+    if frames is not None:
+        if frames < 1:
+            raise HarnessError(f"frames must be at least 1, not {frames}")
+        repeat, warmup = frames, 0
     warnings = precedence_warnings(capture, {k: v for k, v in global_defs.items()
                                              if k not in (defines or {}) and k not in preset_defs},
                                    {}, compiled.effect, str(reshade_ini))
@@ -299,7 +310,9 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
             runner.upload(capture.colour, capture.depth)
             harness_ms["upload"] = (time.perf_counter() - t0) * 1e3
             t0 = time.perf_counter()
-            timings = runner.execute(repeat=repeat, warmup=warmup)
+            timings = runner.execute(repeat=repeat, warmup=warmup,
+                                     before=lambda n: runner.set_uniforms(clock.values(n)))
+            values.update(clock.values(warmup + repeat - 1))  # what the last frame, the one read, was fed
             harness_ms["execute_wall"] = (time.perf_counter() - t0) * 1e3
             outputs = {}
             t0 = time.perf_counter()

@@ -10,6 +10,7 @@ Nothing here evaluates code: values are parsed by a small arithmetic evaluator o
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import re
 from dataclasses import dataclass, field
 
@@ -168,6 +169,11 @@ class Effect:
             raise FxError("the effect declares no technique", self.path)
         if name is None:
             return self.techniques[0]
+        if name == "all" and not any(t.name == "all" for t in self.techniques):
+            # Every technique in declaration order, as ReShade's list runs them when all are enabled: the back
+            # buffer one leaves is the next one's COLOR. Pass names are prefixed with their technique's.
+            passes = [dataclasses.replace(p, name=f"{t.name}.{p.name}") for t in self.techniques for p in t.passes]
+            return Technique("all", self.techniques[0].where, {}, passes)
         for t in self.techniques:
             if t.name == name:
                 return t

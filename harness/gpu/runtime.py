@@ -465,14 +465,17 @@ class EffectRunner:
             _memory_barrier(cmd)
             w, h = nw, nh
 
-    def execute(self, repeat: int = 1, warmup: int = 0) -> list[dict[str, float]]:
-        """Run the technique `warmup + repeat` times from the uploaded frame; returns per-pass GPU
-        milliseconds of each timed run."""
+    def execute(self, repeat: int = 1, warmup: int = 0, before=None) -> list[dict[str, float]]:
+        """Run the technique `warmup + repeat` times from the uploaded frame, each a new frame (render targets
+        keep what the last one left, as in a game); returns per-pass GPU milliseconds of each timed run.
+        `before(n)` is called before frame n (from 0): the runtime-fed uniforms advance there."""
         cmd = self.dev.command_buffer()
         d = self.dev.device
         timings = []
         try:
             for run in range(warmup + repeat):
+                if before is not None:
+                    before(run)
                 vk.vkResetCommandBuffer(cmd, 0)
                 vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(
                     flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))

@@ -86,3 +86,39 @@ def test_reshade_fxh_linearises_depth_as_ssilvb_does(defs, gpu):
         # plane of a standard buffer that is the float32 result's own uncertainty, whoever computes it
         tol = 1e-6 + 8 * 6e-8 * far / den ** 2
         assert (np.abs(out[..., 0] - lin) <= tol).all(), np.abs(out[..., 0] - lin).max()
+
+
+def test_uniform_sources_advance_frame_by_frame(frame, gpu):
+    """Five frames at 10 ms: framecount 4 and timer 40 ms on the last, pingpong up at 6 per second, random
+    within its annotated range, depth ready, no key pressed, the mouse at the centre; an additive target
+    counts the frames."""
+    res = run_effect(frame, PROBES / "sources.fx", device=gpu, frames=5, frame_ms=10.0)
+    v, acc = res.outputs["Values"][0], res.outputs["Accum"][0, 0, 0]
+    assert np.allclose(v[0], [10.0, 4.0, 40.0, 0.04]) and len(res.timings) == 5
+    assert 10 <= v[1, 0] <= 20 and v[1, 0] == int(v[1, 0])
+    assert np.isclose(v[1, 1], 4 * 0.01 * 6.0) and v[1, 2] == 1.0 and v[1, 3] == 1.0
+    assert np.allclose(v[2], [0.0, 16.0, 9.0, 2000.0]) and acc == 5.0
+    assert res.sources["uniforms"]["FrameCount"] == "runtime (framecount)" and res.uniforms["FrameCount"] == [4]
+    again = run_effect(frame, PROBES / "sources.fx", device=gpu, frames=5, frame_ms=10.0)
+    assert np.array_equal(again.outputs["Values"], res.outputs["Values"])  # seeded: the same on every run
+
+
+def test_an_unknown_source_is_an_error_not_a_zero(tmp_path, frame, gpu):
+    (tmp_path / "e.fx").write_text('#include "ReShade.fxh"\nuniform float X < source = "heartbeat"; >;\n'
+                                   "float4 PS(float4 p : SV_Position) : SV_Target { return X; }\n"
+                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS; } }\n")
+    with pytest.raises(FxError, match=r"e\.fx:2: uniform X: source = 'heartbeat' is not a source"):
+        run_effect(frame, tmp_path / "e.fx", device=gpu, repeat=1, warmup=0)
+
+
+def test_techniques_one_by_name_or_all_in_order(frame, gpu):
+    c = frame.colour
+    first = run_effect(frame, PROBES / "techniques.fx", device=gpu, repeat=1, warmup=0).outputs["final"]
+    assert np.allclose(first[..., :3], c * 0.5, atol=2e-3)
+    alone = run_effect(frame, PROBES / "techniques.fx", technique="AddShared", device=gpu, repeat=1, warmup=0)
+    assert np.allclose(alone.outputs["final"][..., :3], c, atol=2e-3)
+    both = run_effect(frame, PROBES / "techniques.fx", technique="all", device=gpu, repeat=1, warmup=0)
+    assert np.allclose(both.outputs["final"][..., :3], c * 0.5 + 0.125, atol=2e-3)
+    assert list(both.pass_ms) == ["Halve.pass0", "Halve.pass1", "AddShared.pass0"]
+    with pytest.raises(FxError, match="no technique named 'Nope' .declared: Halve, AddShared"):
+        run_effect(frame, PROBES / "techniques.fx", technique="Nope", device=gpu, repeat=1, warmup=0)
