@@ -32,6 +32,26 @@ float4 __ssilvb_fetch(Texture2D<float4> t, int4 c) { return t.Load(int3(c.xy, c.
 float4 __ssilvb_fetch(Texture2D<float4> t, int2 c, int lod) { return t.Load(int3(c, lod)); }
 int2 __ssilvb_size(Texture2D<float4> t, int lod) { uint w, h, n; t.GetDimensions(lod, w, h, n); return int2(w, h); }
 int2 __ssilvb_size(Texture2D<float4> t) { return __ssilvb_size(t, 0); }
+int __ssilvb_address(int i, int n, int mode)
+{
+    if (mode == 1) return ((i % n) + n) % n;
+    if (mode == 2) { int m = ((i % (2 * n)) + 2 * n) % (2 * n); return m < n ? m : 2 * n - 1 - m; }
+    return clamp(i, 0, n - 1);
+}
+float __ssilvb_texel(Texture2D<float4> t, int2 c, int comp, int2 size, int mu, int mv)
+{
+    if ((mu == 3 && (c.x < 0 || c.x >= size.x)) || (mv == 3 && (c.y < 0 || c.y >= size.y))) return 0.0;
+    return t.Load(int3(__ssilvb_address(c.x, size.x, mu), __ssilvb_address(c.y, size.y, mv), 0))[comp];
+}
+float4 __ssilvb_gather(Texture2D<float4> t, float2 uv, int comp, int2 offset, int mu, int mv)
+{
+    int2 size = __ssilvb_size(t, 0);
+    int2 i = int2(floor(uv * float2(size) - 0.5)) + offset;
+    return float4(__ssilvb_texel(t, i + int2(0, 1), comp, size, mu, mv),
+                  __ssilvb_texel(t, i + int2(1, 1), comp, size, mu, mv),
+                  __ssilvb_texel(t, i + int2(1, 0), comp, size, mu, mv),
+                  __ssilvb_texel(t, i, comp, size, mu, mv));
+}
 """
 
 GLSLANG_FLAGS = ["-V", "-D", "--hlsl-dx9-compatible", "--target-env", "vulkan1.1"]

@@ -221,20 +221,24 @@ def _output_items(text, where: str, values: bool = False) -> list[tuple[str, str
 _TOP_KEYWORDS = {"texture", "texture1D", "texture2D", "texture3D", "sampler", "sampler1D", "sampler2D",
                  "sampler3D", "storage", "storage1D", "storage2D", "storage3D", "uniform", "technique"}
 _UNSUPPORTED_INTRINSICS = {
-    "tex2Dgather": "texture gathers", "tex2DgatherR": "texture gathers", "tex2DgatherG": "texture gathers",
-    "tex2DgatherB": "texture gathers", "tex2DgatherA": "texture gathers", "tex2Dstore": "storage writes",
+    "tex2Dstore": "storage writes",
     "tex2Dlodoffset": "offset fetches", "tex2Doffset": "offset fetches", "atomicAdd": "atomics",
     "barrier": "compute barriers", "groupshared": "groupshared memory",
 }
 # ReShade intrinsics that need the texture object itself: rewritten to prelude functions on the sampler's
 # separate image (see hlsl.PRELUDE).
-_IMAGE_INTRINSICS = {"tex2Dfetch": "__ssilvb_fetch", "tex2Dsize": "__ssilvb_size"}
+_IMAGE_INTRINSICS = {"tex2Dfetch": "__ssilvb_fetch", "tex2Dsize": "__ssilvb_size", "tex2Dgather": "__ssilvb_gather",
+                     "tex2DgatherR": "__ssilvb_gather", "tex2DgatherG": "__ssilvb_gather",
+                     "tex2DgatherB": "__ssilvb_gather", "tex2DgatherA": "__ssilvb_gather"}
+# A gather's four texels, in D3D's order, fetched with the sampler's address mode (the prelude's numbering)
+_GATHER_ADDRESS = {"CLAMP": 0, "WRAP": 1, "MIRROR": 2, "BORDER": 3}
 _TYPE = re.compile(r"^(bool|int|uint|float)([1-4])?(?:x([1-4]))?$")
 
 
 class _Parser:
     def __init__(self, pre: Preprocessed, toks: list[Tok], path: str):
         self.pre, self.toks, self.path, self.i = pre, toks, path, 0
+        self.constants: dict = {}  # file-scope `static const` values, for declarations that use them
 
     # cursor helpers
     def peek(self, k: int = 0) -> Tok | None:
@@ -320,6 +324,8 @@ class _Parser:
         if t.kind == "id":
             if t.text in ("true", "false"):
                 return t.text == "true"
+            if t.text in self.constants:  # a `static const` declared earlier at file scope
+                return self.constants[t.text]
             if _TYPE.match(t.text) and self.peek() is not None and self.peek().text == "(":
                 self.i += 1
                 return self._list(")")
@@ -381,6 +387,8 @@ class _Parser:
         for key, v in props:
             k = key.text
             if k in ("Width", "Height", "MipLevels"):
+                if isinstance(v, float) and v >= 1:
+                    v = int(v)  # BUFFER_WIDTH * 0.5: ReShade converts the constant to an integer, truncating
                 if not isinstance(v, int) or isinstance(v, bool) or v < 1:
                     raise FxError(f"texture {k} must be a positive integer, got {v!r}", self.where(key))
                 setattr(tex, {"Width": "width", "Height": "height", "MipLevels": "mip_levels"}[k], v)
@@ -589,6 +597,8 @@ def parse(pre: Preprocessed, path: str) -> Effect:
             edits.append((start_tok.start, end_tok.end, replacement))
             prev = end_tok if end_tok.text in (";", "}") else Tok("op", ";", 0, 0, 0)
             continue
+        if at_statement and t.text == "static":
+            _record_constant(p)
         p.i += 1
         if t.text in ("{", "("):
             depth += 1
@@ -605,6 +615,27 @@ def parse(pre: Preprocessed, path: str) -> Effect:
     eff.code = _apply(pre.text, edits)
     _check_entry_points(eff)
     return eff
+
+
+def _record_constant(p: _Parser) -> None:
+    """`static const TYPE NAME = value;` at file scope: its value, when it is a constant the evaluator can
+    read, for texture sizes and states that name it (ReShade allows `Width = SIZE`). The tokens stay in the
+    HLSL."""
+    at = p.i
+    try:
+        if p.peek(1) is None or p.peek(1).text != "const" or p.peek(2) is None or not _TYPE.match(p.peek(2).text):
+            return
+        name = p.peek(3)
+        if name is None or name.kind != "id" or p.peek(4) is None or p.peek(4).text != "=":
+            return
+        p.i += 5
+        value = p.value({";"})
+        if not isinstance(value, (_Enum, str)):
+            p.constants[name.text] = value
+    except FxError:
+        pass  # not a literal constant (a function call...): HLSL's business, not the declarations'
+    finally:
+        p.i = at
 
 
 def _check_entry_points(eff: Effect) -> None:
@@ -651,8 +682,47 @@ def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> No
     if arg.kind != "id" or arg.text not in eff.samplers:
         raise FxError(f"{t.text} on {arg.text!r}: the harness supports {t.text} only on samplers declared at "
                       "file scope (not on sampler parameters)", p.where(t))
+    if t.text.startswith("tex2Dgather"):
+        _rewrite_gather(p, t, eff.samplers[arg.text], edits)
+        return
     edits.append((t.start, t.end, _IMAGE_INTRINSICS[t.text]))
     edits.append((arg.start, arg.end, "__tex_" + arg.text))
+
+
+def _rewrite_gather(p: _Parser, t: Tok, s: Sampler, edits: list) -> None:
+    """tex2Dgather(s, uv, comp), tex2DgatherR(s, uv[, offset]) ... -> the prelude's four fetches in D3D's
+    order (lower left, lower right, upper right, upper left of the bilinear footprint) with the sampler's
+    address modes. The whole call is rewritten (its arguments split at top-level commas)."""
+    j, depth, args, start = p.i, 0, [], p.i + 1  # p.i: the "(" after the name
+    while j < len(p.toks):
+        x = p.toks[j].text
+        if x in ("(", "[", "{"):
+            depth += 1
+        elif x in (")", "]", "}"):
+            depth -= 1
+            if depth == 0:
+                args.append((start, j))
+                break
+        elif x == "," and depth == 1:
+            args.append((start, j))
+            start = j + 1
+        j += 1
+    text = p.pre.text
+
+    def arg(k):
+        a, b = args[k]
+        return text[p.toks[a].start:p.toks[b - 1].end]
+    if t.text == "tex2Dgather":
+        if len(args) != 3:
+            raise FxError("tex2Dgather(sampler, coords, component) takes three arguments", p.where(t))
+        comp, offset = arg(2), "int2(0, 0)"
+    else:
+        if len(args) not in (2, 3):
+            raise FxError(f"{t.text}(sampler, coords[, offset]) takes two or three arguments", p.where(t))
+        comp, offset = str("RGBA".index(t.text[-1])), arg(2) if len(args) == 3 else "int2(0, 0)"
+    call = (f"__ssilvb_gather(__tex_{s.name}, {arg(1)}, {comp}, {offset}, {_GATHER_ADDRESS[s.address_u]}, "
+            f"{_GATHER_ADDRESS[s.address_v]})")
+    edits.append((t.start, p.toks[j].end, call))
 
 
 def _check_references(eff: Effect) -> None:

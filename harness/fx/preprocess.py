@@ -126,7 +126,7 @@ def _include_graph(effect: Path, roots: list[Path]) -> tuple[dict[Path, set] | N
                 found[r].add(f)
         src = text(f)
         whole = whole or bool(re.search(r'^[ \t]*#[ \t]*include[ \t]*[^"\s]', src, re.MULTILINE))
-        for name in _INCLUDE.findall(src):
+        for name in (n.replace("\\", "/") for n in _INCLUDE.findall(src)):
             child = next(((base / name).resolve() for base in (f.parent, *roots) if (base / name).is_file()), None)
             if child is None or child in done:
                 continue
@@ -161,6 +161,8 @@ def _stage(root: Path, dest: Path, only: set | None = None) -> None:
         # `#pragma message` prints in ReShade's log; glslang's -E mangles it into invalid UTF-8. A blank
         # line keeps every line number.
         text = _PRAGMA_MESSAGE.sub("", text)
+        # `#include "folder\file.fxh"` (Windows paths, which ReShade accepts): glslang wants slashes
+        text = _INCLUDE_LINE.sub(lambda m: m.group(0).replace("\\", "/"), text)
         text = _pragma_once(text, str(src.relative_to(root)))
         text = _STRING.sub(lambda m: m.group(0).replace('\\"', QUOTE_MARK).replace("\\", BACKSLASH_MARK), text)
         out = dest / src.relative_to(root)
@@ -180,6 +182,7 @@ def _pragma_once(text: str, name: str) -> str:
     return text
 
 
+_INCLUDE_LINE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"[^"\n]*"', re.MULTILINE)
 _PRAGMA_ONCE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+once\b")
 _PRAGMA_MESSAGE = re.compile(r"^[ \t]*#[ \t]*pragma[ \t]+message\b.*$", re.MULTILINE)
 _INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"', re.MULTILINE)
@@ -249,7 +252,11 @@ def _first_error(out: str, unstage, effect: str) -> str:
     for line in out.splitlines():
         m = _GLSLANG_ERR.match(line.strip())
         if m:
-            return f"{unstage(m.group(1))}:{m.group(2)}: {m.group(3).strip()}"
+            msg = m.group(3).strip()
+            if "preprocessor directive cannot be preceded by another token" in msg:
+                msg += (" (a '#' inside a line: the stringizing operator #param of a macro, which glslang's "
+                        "preprocessor, the one the harness uses, does not have)")
+            return f"{unstage(m.group(1))}:{m.group(2)}: {msg}"
     return f"{_display(Path(effect))}: preprocessing failed: {out.strip()[:500]}"
 
 

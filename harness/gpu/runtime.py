@@ -155,11 +155,14 @@ class EffectRunner:
 
     def _create_images(self) -> None:
         w, h = self.width, self.height
+        game: dict[str, object] = {}  # every COLOR texture is the one back buffer, every DEPTH one the depth
         for name, t in self.effect.textures.items():
-            if t.semantic == "COLOR":
-                self.images[name] = self._new_image(name, BACKBUFFER_FORMAT, w, h, 1)
+            if t.semantic in game:
+                self.images[name] = game[t.semantic]  # owned once (see _owned)
+            elif t.semantic == "COLOR":
+                self.images[name] = game["COLOR"] = self._new_image(name, BACKBUFFER_FORMAT, w, h, 1)
             elif t.semantic == "DEPTH":
-                self.images[name] = self._new_image(name, "R32F", w, h, 1)
+                self.images[name] = game["DEPTH"] = self._new_image(name, "R32F", w, h, 1)
             elif name in self._shared:
                 img = self._shared[name]
                 if (img.fx_format, img.width, img.height) != (t.format, t.width, t.height):
@@ -218,9 +221,18 @@ class EffectRunner:
             self.dev.submit_and_wait(cmd)
             vk.vkFreeCommandBuffers(self.dev.device, self.dev.pool, 1, [cmd])
 
+    def _owned(self) -> list:
+        """Each image this runner owns once (not those it shares with an effect loaded before it; a texture
+        declared twice with one semantic is one image)."""
+        out = []
+        for img in getattr(self, "images", {}).values():
+            if not any(img is b for b in getattr(self, "_borrowed", [])) and not any(img is o for o in out):
+                out.append(img)
+        return out
+
     def _all_images(self):
         """The images this runner owns (not those it shares with an effect loaded before it)."""
-        yield from (img for img in self.images.values() if not any(img is b for b in self._borrowed))
+        yield from self._owned()
         yield self.backbuffer
         yield self.source
         if self.color not in self.images.values():
@@ -542,7 +554,7 @@ class EffectRunner:
         for s in self.samplers.values():
             vk.vkDestroySampler(d, s, None)
         self.samplers = {}
-        imgs = [img for img in self.images.values() if not any(img is b for b in getattr(self, "_borrowed", []))]
+        imgs = self._owned()
         for extra in (getattr(self, "backbuffer", None), getattr(self, "source", None),
                       getattr(self, "color", None)):
             if extra is not None and extra not in imgs:

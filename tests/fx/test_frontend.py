@@ -135,14 +135,13 @@ def test_preprocessor_errors_name_file_and_line(tmp_path):
 
 @pytest.mark.parametrize("snippet, message", [
     ("technique X { pass { ComputeShader = CS<8, 8>; } }", "compute passes are outside the supported subset"),
-    ("namespace N { }", "namespaces are outside the supported subset"),
     ("storage2D S { Texture = T; };", "storage objects are outside the supported subset"),
     ("texture1D L { Width = 4; };", "'texture1D' is outside the supported subset"),
     ("sampler sT { Texture = T; AddressU = SIDEWAYS; };", "AddressU must be one of"),
     ("texture U { Width = 4; Height = 4; Format = RGB9E5; };", "texture format 'RGB9E5'"),
     ("uniform float A[4];", "uniform arrays are outside the supported subset"),
-    ("sampler sT { Texture = T; }; float4 g(float2 uv) { return tex2Dgather(sT, uv, 0); }",
-     "'tex2Dgather' (texture gathers) is outside the supported subset"),
+    ("float4 g(sampler2D s, float2 uv) { return tex2Dgather(s, uv, 0); }",
+     "tex2Dgather on 's': the harness supports tex2Dgather only on samplers declared at file scope"),
     ("float4 g(sampler2D s) { return tex2Dfetch(s, int2(0, 0)); }", "only on samplers declared at file scope"),
     ("technique X { pass { VertexShader = VS; PixelShader = PS; RenderTarget = Nope; } }",
      "renders to undeclared texture 'Nope'"),

@@ -122,3 +122,37 @@ def test_techniques_one_by_name_or_all_in_order(frame, gpu):
     assert list(both.pass_ms) == ["Halve.pass0", "Halve.pass1", "AddShared.pass0"]
     with pytest.raises(FxError, match="no technique named 'Nope' .declared: Halve, AddShared"):
         run_effect(frame, PROBES / "techniques.fx", technique="Nope", device=gpu, repeat=1, warmup=0)
+
+
+def test_constructs_community_effects_use(frame, gpu):
+    res = run_effect(frame, PROBES / "constructs.fx", device=gpu, repeat=1, warmup=0)
+    out = res.outputs["Out"]
+    assert out.shape[:2] == (8, 16) and res.outputs["Small"].shape[:2] == (4, 4)
+    assert np.allclose(out[..., 0], 0.375) and np.allclose(out[..., 1], 0.5)
+    assert np.array_equal(out[..., 2], out[..., 3]) and out[..., 3].max() > 0  # one depth buffer, not a zero
+
+
+def test_the_stringizing_operator_is_a_clear_error(tmp_path):
+    from harness.run import compile_effect
+    (tmp_path / "s.fx").write_text('#include "ReShade.fxh"\n#define NAME(x) #x\n'
+                                   "uniform float V < ui_label = NAME(v); >;\n"
+                                   "float4 PS(float4 p : SV_Position) : SV_Target { return V; }\n"
+                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS; } }\n")
+    with pytest.raises(FxError, match=r"s\.fx:3: .*stringizing operator"):
+        compile_effect(tmp_path / "s.fx", 16, 16)
+
+
+def test_gathers_return_d3ds_four_texels(frame, gpu):
+    """D3D's order: the lower-left, lower-right, upper-right and upper-left texel of the bilinear footprint."""
+    out = run_effect(frame, PROBES / "gather.fx", device=gpu, repeat=1, warmup=0).outputs["Out"]
+    src = np.arange(1, 17, dtype=float).reshape(4, 4)  # red of texel (x, y) at [y, x]
+
+    def quad(img, x0, y0, wrap=False):
+        xs = [(x0 + d) % 4 if wrap else min(max(x0 + d, 0), 3) for d in (0, 1)]
+        ys = [(y0 + d) % 4 if wrap else min(max(y0 + d, 0), 3) for d in (0, 1)]
+        return [img[ys[1], xs[0]], img[ys[1], xs[1]], img[ys[0], xs[1]], img[ys[0], xs[0]]]
+    for x in range(4):
+        assert np.allclose(out[0, x], quad(src, x, 0)), x                   # CLAMP at the right edge too
+        assert np.allclose(out[2, x], quad(src, x - 1, 0)), x               # the offset
+        assert np.allclose(out[3, x], quad(10 * src, x, 0)), x              # component 1: green
+        assert np.allclose(out[1, x], quad(10 * src, 3, 1, wrap=True)), x   # WRAP across the edge

@@ -47,10 +47,11 @@ def test_mips_fetch_and_uniform_overrides(gpu):
     res = run_effect(cap, EFFECT, device=gpu, repeat=1, uniforms={"Mode": "1", "Gain": "4"})
     f = res.outputs["final"]
     # Mip 1 of the gradient averages column pairs: x = 2i + 1; tex2Dsize of mip 1 is (W/2, H/2); Half
-    # halves it all. framecount is fed by the runtime (0 for a single frame).
+    # halves it all. framecount is fed by the runtime: 1 on the timed run, the warm-up having been frame 0
+    # (times Half: 0.5).
     expect_x = (np.arange(W) // 2) * 2 + 1.0
     assert np.allclose(f[..., 0], expect_x / 2, atol=1e-2)
-    assert np.allclose(f[..., 1], W / 4) and np.allclose(f[..., 2], H / 4) and np.allclose(f[..., 3], 0)
+    assert np.allclose(f[..., 1], W / 4) and np.allclose(f[..., 2], H / 4) and np.allclose(f[..., 3], 0.5)
     assert res.uniforms["Gain"] == [4.0] and res.uniforms["Tint"] == [0.25, 0.5, 0.75]
 
 

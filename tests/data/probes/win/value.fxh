@@ -1,0 +1,1 @@
+static const float WinValue = 0.375;
