@@ -584,7 +584,9 @@ def _add_bench(sub) -> None:
     b = sub.add_parser("bench", help="run time against error for configurations over captures with references")
     b.add_argument("captures", nargs="*",
                    help="capture folders (default: every capture under captures/ with references)")
-    b.add_argument("--configs", nargs="+", metavar="NAME", help="configuration names or ReShadePreset.ini files")
+    b.add_argument("--configs", nargs="+", metavar="NAME",
+                   help="configuration names, ReShadePreset.ini files, or any effect: FILE.fx[@Technique]"
+                        "[?Uniform=Value,...][#ao=[1-]Texture.channel][#indirect=Texture.rgb]")
     b.add_argument("--repeat", type=_positive, default=5, help="timed runs per configuration after one warm-up")
     b.add_argument("--json", help="write the records as JSON (as each is measured)")
     b.add_argument("--resume", action="store_true",

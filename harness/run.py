@@ -65,7 +65,7 @@ class RunResult:
     harness_ms: dict = field(default_factory=dict)  # compile, setup, upload, readback (wall clock)
     validation: list = field(default_factory=list)
     input: np.ndarray | None = field(default=None, repr=False)  # the capture's colour, as presented
-    declared: dict = field(default_factory=dict)  # the effect's results: name -> (texture, channels)
+    declared: dict = field(default_factory=dict)  # the effect's results: name -> (texture, channels[, invert])
     views: dict = field(default_factory=dict)     # the effect's debug views: name -> (uniform, value)
     sources: dict = field(default_factory=dict)   # {"definitions": {name: where}, "uniforms": {name: where}}
     warnings: list = field(default_factory=list)  # where a preset and the capture disagree
@@ -75,9 +75,16 @@ class RunResult:
         (H, W) for one channel, (H, W, C) for several; None where the effect declares none."""
         if name not in self.declared or self.declared[name][0] not in self.outputs:
             return None
-        tex, channels = self.declared[name]
+        tex, channels, *invert = self.declared[name]
         data = self.outputs[tex][..., channels]
-        return data[..., 0] if len(channels) == 1 else data
+        if invert and invert[0]:  # a mapping that names an occlusion (1 - visibility) channel
+            data = 1.0 - data
+        if self.input is not None and data.shape[:2] != self.input.shape[:2]:
+            # a result at another size (an effect's half-resolution buffer), resampled to the frame's
+            import cv2
+            h, w = self.input.shape[:2]
+            data = cv2.resize(np.ascontiguousarray(data, np.float32), (w, h), interpolation=cv2.INTER_LINEAR)
+        return data[..., 0] if data.ndim == 3 and len(channels) == 1 else data
 
     @property
     def pass_ms(self) -> dict[str, float]:

@@ -170,3 +170,31 @@ def test_an_interrupted_bench_keeps_its_records_and_resumes(tmp_path, capsys, mo
     out.write_text(json.dumps(stale))
     assert main([*args, "--resume"]) == 2
     assert "resuming would mix two versions" in capsys.readouterr().err
+
+
+def test_any_effect_is_a_configuration_with_a_mapping_of_its_outputs(tmp_path, capsys):
+    """FILE.fx@Technique?Uniform=Value#ao=[1-]Texture.channel: a foreign effect's AO, read where the mapping says
+    (at half size: resampled), gives the AO error of its constant visibility against the reference."""
+    import numpy as np
+
+    from harness.bench import run_bench
+    from harness.bench.configs import resolve
+    from harness.capture import load_capture
+    probe = REPO / "tests" / "data" / "probes" / "flat_ao.fx"
+    cap = load_capture(REPO / "captures" / "demo-room")
+    cfgs = resolve([f"{probe}@FlatAOApply?Level=0.6#ao=Vis.r", f"{probe}#ao=1-Vis.g"])
+    assert [c.name for c in cfgs] == ["flat_ao@FlatAOApply?Level=0.6", "flat_ao"]
+    assert cfgs[0].technique == "FlatAOApply" and cfgs[1].technique == "FlatAO"
+    records = run_bench([cap], cfgs, repeat=1, progress=lambda s: None, skips=False)
+    ref = cap.references["ao"]
+    have = ref >= 0
+    for rec, level in zip(records, (0.6, 0.8), strict=True):
+        assert abs(rec["error"]["ao_mae"] - np.abs(level - ref[have]).mean()) < 2e-3, rec["config"]
+    assert list(records[0]["passes"]) == ["pass0", "pass1"]
+    for bad, message in ((f"{probe}#ao=Nope.r", "declares no texture 'Nope'"),
+                         (f"{probe}#ao=Vis.q", "expected #result=Texture.channels"),
+                         (f"{probe}?Nope=1", "declares no uniform 'Nope'"),
+                         (f"{probe}@Missing", "no technique named 'Missing'"),
+                         (str(tmp_path / "none.fx"), "is not an .fx file")):
+        with pytest.raises(HarnessError, match=message):
+            resolve([bad])

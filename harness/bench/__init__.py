@@ -79,6 +79,8 @@ def _estimates(cap: Capture, cfg: Config, dev: Device, res, cache: dict) -> dict
 def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
     """Fractions skipped by each skip path, from the counters the effect declares when compiled with
     SSILVB_DEBUG 1 (a fetch-only twin skips only the sky: its other counters stay 0)."""
+    if cfg.outputs:  # a foreign effect: no SSILVB counters
+        return {}
     res = run_effect(cap, cfg.effect, cfg.preset, {**cfg.defines, "SSILVB_DEBUG": "1"}, cfg.uniforms, dev,
                      repeat=1, warmup=0)
     return {k: float(res.result(k).mean()) for k in SKIP_KEYS if res.result(k) is not None}
@@ -115,7 +117,8 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                     records.append(kept[(cap.name, cfg.name)])
                     continue
                 res = run_effect(cap, cfg.effect, cfg.preset, cfg.defines, cfg.uniforms, dev, repeat=repeat,
-                                 warmup=1)
+                                 warmup=1, technique=cfg.technique_name)
+                res.declared.update(cfg.outputs)  # where a foreign effect's results are (bench --configs X.fx#...)
                 totals = res.total_ms
                 rec = {
                     "capture": cap.name, "config": cfg.name, "technique": cfg.technique,

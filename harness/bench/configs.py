@@ -13,7 +13,7 @@ from pathlib import Path
 from .. import fx
 from ..errors import HarnessError
 from ..preset import read_preset
-from ..run import DEFAULT_EFFECT, INCLUDE_DIRS, REPO
+from ..run import DEFAULT_EFFECT, INCLUDE_DIRS, REPO, RESHADE_HEADERS
 
 GTAO = REPO / "shaders" / "baselines" / "GTAO.fx"
 HBIL = REPO / "shaders" / "baselines" / "HBIL.fx"
@@ -27,11 +27,14 @@ class Config:
     uniforms: dict = field(default_factory=dict)
     preset: Path | None = None
     doc: str = ""
+    technique_name: str | None = None  # None: the first the effect declares
+    outputs: dict = field(default_factory=dict)  # result name -> (texture, channels, invert): a foreign effect's
 
     @property
     def technique(self) -> str:
-        """The technique the effect declares first (the one ReShade's list and the harness run)."""
-        return _effect(self.effect).technique().name
+        """The technique it runs: the one named, else the one the effect declares first (the one ReShade's
+        list and the harness run)."""
+        return self.technique_name or _effect(self.effect).technique().name
 
 
 _EFFECTS: dict = {}
@@ -39,7 +42,7 @@ _EFFECTS: dict = {}
 
 def _effect(path: Path):
     if path not in _EFFECTS:
-        _EFFECTS[path] = fx.load_effect(path, fx.reshade_macros(64, 64), INCLUDE_DIRS)
+        _EFFECTS[path] = fx.load_effect(path, fx.reshade_macros(64, 64), [*INCLUDE_DIRS, RESHADE_HEADERS])
     return _EFFECTS[path]
 
 
@@ -142,7 +145,9 @@ def resolve(names: list[str] | None) -> list[Config]:
     table = builtin()
     out = []
     for name in names or DEFAULT_SET:
-        if name.endswith(".ini"):
+        if ".fx" in name and not name.endswith(".ini"):
+            out.append(fx_config(name))
+        elif name.endswith(".ini"):
             p = Path(name)
             read_preset(p)  # fails early with the file and line
             out.append(Config(p.stem, preset=p, doc=f"the preset {p}"))
@@ -152,6 +157,49 @@ def resolve(names: list[str] | None) -> list[Config]:
             raise HarnessError(f"unknown bench configuration {name!r} (`ssilvb bench --list` lists them), "
                                "or a path to a ReShadePreset.ini")
     return out
+
+
+_CHANNELS = {"r": 0, "g": 1, "b": 2, "a": 3, "x": 0, "y": 1, "z": 2, "w": 3}
+
+
+def fx_config(spec: str) -> Config:
+    """Any effect as a configuration: `FILE.fx[@Technique][?Uniform=Value,...][#result=[1-]Texture.channels ...]`,
+    e.g. `MXAO.fx@MXAO?MXAO_SAMPLE_RADIUS=2#ao=MXAO_ColorTex.a`. The mapping says where the bench reads a result
+    the effect does not declare itself (`ao`: visibility, 1 unoccluded, or `1-` before an occlusion channel;
+    `indirect`: light, rgb); a result at another size is resampled to the frame's."""
+    path_part, *maps = spec.split("#")
+    path_part, _, query = path_part.partition("?")
+    path_text, _, technique = path_part.partition("@")
+    path = Path(path_text)
+    if path.suffix.lower() != ".fx" or not path.is_file():
+        raise HarnessError(f"bench configuration {spec!r}: {path} is not an .fx file")
+    uniforms = {}
+    for item in filter(None, query.split(",")):
+        k, eq, v = item.partition("=")
+        if not eq or not k:
+            raise HarnessError(f"bench configuration {spec!r}: expected ?Uniform=Value,..., found {item!r}")
+        uniforms[k] = v
+    outputs = {}
+    for m in maps:
+        result, eq, target = m.partition("=")
+        invert = target.startswith("1-")
+        tex, dot, chans = target[2 if invert else 0:].rpartition(".")
+        if not eq or not dot or not tex or not chans or any(c not in _CHANNELS for c in chans.lower()):
+            raise HarnessError(f"bench configuration {spec!r}: expected #result=Texture.channels (channels of "
+                               f"rgba or xyzw), found {m!r}")
+        outputs[result] = (tex, [_CHANNELS[c] for c in chans.lower()], invert)
+    eff = fx.load_effect(path, fx.reshade_macros(64, 64), [RESHADE_HEADERS])
+    tech = eff.technique(technique or None)
+    for result, (tex, _, _) in outputs.items():
+        if tex not in eff.textures:
+            raise HarnessError(f"bench configuration {spec!r}: {path.name} declares no texture {tex!r} for "
+                               f"{result} (it has: {', '.join(eff.textures)})")
+    for u in uniforms:
+        if u not in eff.uniforms:
+            raise HarnessError(f"bench configuration {spec!r}: {path.name} declares no uniform {u!r}")
+    name = path.stem + (f"@{technique}" if technique else "") + (f"?{query}" if query else "")
+    return Config(name, path.resolve(), {}, uniforms, None, f"{path.name}, technique {tech.name}",
+                  tech.name if technique else None, outputs)
 
 
 def listing(markdown: bool = False) -> str:

@@ -93,6 +93,10 @@ def modelled_ms(passes: list[dict], cfg: Config, capture, skipped: dict, b: mode
 def add_modelled(records: list[dict], configs: list[Config], captures: list, boards: list[str]) -> None:
     """Adds record["modelled"][board] to every record (which must carry its skipped fractions)."""
     bs = [model.board(n) for n in boards]
+    foreign = [c.name for c in configs if c.outputs]
+    if foreign:  # the model counts SSILVB's slice loop: an effect it does not know has no model
+        raise HarnessError(f"--model covers SSILVB and its baselines, not {', '.join(foreign)}: run those "
+                           "without --model (ssilvb isa --effect FILE.fx gives their compiler statistics)")
     figures = measure_configs(configs, {b.family for b in bs})
     by_name = {c.name: c for c in configs}
     caps = {c.name: c for c in captures}
