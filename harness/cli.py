@@ -357,8 +357,10 @@ def cmd_calibrate(a) -> int:
         raise HarnessError(f"--eye-height must be a positive number of metres, got {a.eye_height:g}")
     if a.fov is not None and not 1 <= a.fov <= 179:
         raise HarnessError(f"--fov must be a vertical field of view from 1 to 179 degrees, got {a.fov:g}")
+    if a.near is not None and not (a.near > 0 and math.isfinite(a.near)):
+        raise HarnessError(f"--near must be a positive number of metres, got {a.near:g}")
     result = calibrate(frames, a.eye_height, known, a.fov,
-                       progress=lambda m: print(f"calibrate: {m}", file=sys.stderr))
+                       progress=lambda m: print(f"calibrate: {m}", file=sys.stderr), near=a.near)
     for name, found in result.frames.items():
         print(name)
         for key, f in found.items():
@@ -382,7 +384,7 @@ def cmd_preset_create(a) -> int:
     from .games import FILES, create
     out = create(Path(a.out), a.captures, a.budget_ms, a.eye_height, tuple(a.known_distance) if a.known_distance
                  else None, a.fov, a.budget_model, a.repeat, a.device, a.overwrite,
-                 progress=lambda m: print(m, file=sys.stderr))
+                 progress=lambda m: print(m, file=sys.stderr), near=a.near)
     print(f"preset create: wrote {', '.join(str(out / f) for f in FILES)}")
     return 0
 
@@ -721,6 +723,9 @@ def _add_calibrate(sub) -> None:
     c.add_argument("--known-distance", type=float, nargs=3, metavar=("X", "Y", "METRES"),
                    help="the view depth at pixel (X, Y) of the first capture: gives the near plane")
     c.add_argument("--fov", type=float, metavar="DEGREES", help="the vertical FOV, when known (not inferred)")
+    c.add_argument("--near", type=float, metavar="METRES",
+                   help="the near plane, when known (an engine's default: Unreal 0.1, Unity 0.3); with --eye-height "
+                        "it gives the FOV from the floor where the angles cannot")
     c.add_argument("--json", metavar="FILE", help="write every value under its capture.json key, with its "
                                                  "confidence, interval and evidence")
     c.add_argument("--write-capture", action="store_true",
@@ -741,6 +746,7 @@ def _add_preset(sub) -> None:
     c.add_argument("--known-distance", type=float, nargs=3, metavar=("X", "Y", "METRES"),
                    help="view depth at a pixel of the first capture (near plane)")
     c.add_argument("--fov", type=float, metavar="DEGREES", help="the vertical FOV, when known")
+    c.add_argument("--near", type=float, metavar="METRES", help="the near plane, when known")
     c.add_argument("--repeat", type=_positive, default=3)
     c.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     c.add_argument("--overwrite", action="store_true", help="replace an existing folder")

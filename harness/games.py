@@ -31,7 +31,7 @@ FILES = ("SSILVB.ini", "depth-settings.ini", "calibration.json", "README.md")
 
 def create(out: Path, captures: list[str], budget_ms: float, eye_height: float | None = None,
            known_distance=None, fov: float | None = None, budget_model: str | None = None, repeat: int = 3,
-           device: str = "auto", overwrite: bool = False, progress=print) -> Path:
+           device: str = "auto", overwrite: bool = False, progress=print, near: float | None = None) -> Path:
     from .bench.tune import tune
     out = Path(out)
     if out.exists() and not overwrite:
@@ -39,7 +39,8 @@ def create(out: Path, captures: list[str], budget_ms: float, eye_height: float |
     if out.exists() and not out.is_dir():
         raise HarnessError(f"{out}: not a folder")
     frames = [load_frame(c) for c in captures]
-    result = calibrate(frames, eye_height, known_distance, fov, progress=lambda m: progress(f"calibrate: {m}"))
+    result = calibrate(frames, eye_height, known_distance, fov, progress=lambda m: progress(f"calibrate: {m}"),
+                       near=near)
     settings = _agreed(result, [f.name for f in frames])
     caps = []
     for folder in captures:
@@ -78,7 +79,8 @@ def _agreed(result, names: list[str]) -> dict:
         decisive = {n: result.frames[n][key] for n in names}
         known = {n: f for n, f in decisive.items() if f.value is not None}
         if not known:
-            hint = {"camera.fov_y_degrees": "--fov", "camera.near": "--eye-height or --known-distance"}.get(key)
+            hint = {"camera.fov_y_degrees": "--fov, or --near with --eye-height",
+                    "camera.near": "--eye-height or --known-distance"}.get(key)
             why = next(iter(decisive.values())).evidence
             raise HarnessError(f"calibrate could not tell {key} from these frames ({why})"
                                + (f": give {hint}" if hint else ": add frames with right angles at several depths"))

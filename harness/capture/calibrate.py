@@ -554,10 +554,12 @@ def _shared(per, surf_list, aspect, fov, n_frames):
 
 def calibrate(frames: list[Frame], eye_height: float | None = None,
               known_distance: tuple[float, float, float] | None = None, fov: float | None = None,
-              progress=None) -> Calibration:
+              progress=None, near: float | None = None) -> Calibration:
     """Infer every frame's depth settings, and the FOV, far plane and near plane the frames share (one game,
     one camera). `known_distance`: (x pixel, y pixel, view depth) of one frame, the first; `fov`: a vertical
-    FOV the user knows, in degrees, used instead of inferred."""
+    FOV the user knows, in degrees, used instead of inferred; `near`: the near plane the user knows (an
+    engine's default: Unreal's 10 cm, Unity's 0.3 m), which with `eye_height` gives the FOV from the floor where
+    the angles cannot."""
     if not frames:
         raise CaptureError("calibrate needs at least one frame")
     shapes = {f.depth.shape for f in frames}
@@ -582,8 +584,14 @@ def calibrate(frames: list[Frame], eye_height: float | None = None,
         _check_agreement(shared, per, aspect, fov, [f.name for f in frames])
         best_fov = best_fov if shared["camera.fov_y_degrees"].value is not None else None
         g = g if shared[f"reshade_depth.{FAR_KEY}"].value is not None else None
-    # Near plane: one known length.
-    near = _near(per, frames, best_fov, g, aspect, eye_height, known_distance)
+    if near is not None and eye_height is not None and best_fov is None and not fov:
+        found = _fov_from_floor(per, g or 0.0, aspect, eye_height, near)
+        if found is not None:
+            best_fov = found.value
+            shared["camera.fov_y_degrees"] = found
+    # Near plane: one known length (or given).
+    near = (Finding(near, 1.0, "given") if near is not None else
+            _near(per, frames, best_fov, g, aspect, eye_height, known_distance))
     for name in out.frames:
         out.frames[name].update(shared)
         out.frames[name]["camera.near"] = near
@@ -592,6 +600,43 @@ def calibrate(frames: list[Frame], eye_height: float | None = None,
             out.frames[name]["camera.far"] = Finding(float(f"{fv * nv:.4g}"), min(near.confidence, shared[
                 f"reshade_depth.{FAR_KEY}"].confidence), "near plane x far-plane setting")
     return out
+
+
+def _fov_from_floor(per, g: float, aspect: float, eye_height: float, near: float) -> Finding | None:
+    """The FOV from the floor plane when the eye height and the near plane are both known. On a plane at
+    distance d with unit normal m, near / z = (near / d) (m_x tx x + m_y ty y + m_z), so its fitted
+    coefficients (p, q, r) give m_x = p d / (near tx), m_y = q d / (near ty), m_z = r d / near, and |m| = 1
+    fixes ty: ty^2 = ((p / aspect)^2 + q^2) (d / near)^2 / (1 - (r d / near)^2). The floor is the largest plane
+    whose normal, so found, is within 30 degrees of view-space up with the camera above it."""
+    k = eye_height / near
+    estimates = []
+    for _, _, s, _ in per:
+        best = None
+        for j in range(len(s.planes)):
+            a, b, c = s.planes[j]
+            pq = np.array([(1 - g) * a, (1 - g) * b, (1 - g) * c + g])
+            denom = 1.0 - (pq[2] * k) ** 2
+            if denom <= 0:
+                continue
+            ty = math.sqrt(((pq[0] / aspect) ** 2 + pq[1] ** 2) * k * k / denom)
+            if not ty > 0:
+                continue
+            m_y = pq[1] * k / ty
+            fov = math.degrees(2 * math.atan(ty))
+            # the camera is on the side of -(p, q, r): a floor below it has -m_y up
+            if -m_y > math.cos(math.radians(30.0)) and FOV_RANGE[0] <= fov <= FOV_RANGE[1]:
+                if best is None or s.plane_pixels[j] > best[1]:
+                    best = (fov, s.plane_pixels[j])
+        if best:
+            estimates.append(best[0])
+    if not estimates:
+        return None
+    fov = float(np.median(estimates))
+    spread = float(np.ptp(estimates)) if len(estimates) > 1 else 0.0
+    return Finding(round(fov, 2), 0.9 if spread < 1.0 else 0.5,
+                   f"from the floor plane with the eye height {eye_height:g} and the near plane {near:g} given "
+                   f"({len(estimates)} frame{'s' if len(estimates) > 1 else ''}"
+                   + (f", spread {spread:.2g} degrees" if len(estimates) > 1 else "") + ")")
 
 
 def _check_agreement(shared, per, aspect, fov, names) -> None:

@@ -249,3 +249,19 @@ def test_frames_of_one_game_add_up_and_frames_of_two_disagree():
            for n in ("demo-room", "hdr-plaza")]
     apart = calibrate(two).frames["hdr-plaza"]
     assert apart["camera.fov_y_degrees"].value is None and "disagree" in apart["camera.fov_y_degrees"].evidence
+
+
+@pytest.mark.parametrize("name", CAPTURES)
+def test_a_known_near_plane_and_eye_height_give_the_fov_from_the_floor(name):
+    """Where angles cannot tell the FOV (a camera along the axes of every wall), the floor can when the eye
+    height and the near plane (an engine's default) are known: every bundled capture with a floor."""
+    cap = load_capture(REPO / "captures" / name)
+    scene = _scene(name)
+    eye = _eye_height(scene)
+    f = calibrate([Frame(name, cap.depth, cap.colour)], eye_height=eye, near=cap.camera["near"]).frames[name]
+    fov = f["camera.fov_y_degrees"]
+    if eye is None:
+        assert fov.value is None or not _fov_unobservable(scene)
+    else:
+        assert fov.value is not None and abs(fov.value - cap.camera["fov_y_degrees"]) <= 1.0, fov
+    assert f["camera.near"].value == cap.camera["near"] and f["camera.near"].evidence == "given"
