@@ -162,7 +162,9 @@ def compile_technique(effect: Effect, technique: str | None = None) -> dict[tupl
     hlsl = emit(effect)
     wanted = []
     for p in tech.passes:
-        for key in (("vert", p.vertex_shader), ("frag", p.pixel_shader)):
+        keys = [("comp", p.compute_shader)] if p.compute_shader else [("vert", p.vertex_shader),
+                                                                       ("frag", p.pixel_shader)]
+        for key in keys:
             if key not in wanted:
                 wanted.append(key)
     with ThreadPoolExecutor(max_workers=max(1, min(len(wanted), os.cpu_count() or 1))) as pool:

@@ -143,6 +143,19 @@ class Pass:
     srgb_write: bool = False
     generate_mips: bool = True
     vertex_count: int = 3
+    compute_shader: str = ""          # a compute pass (ReShade 5+): its entry point, threads per group
+    threads: tuple = (1, 1, 1)
+    dispatch: tuple = (1, 1, 1)       # DispatchSizeX/Y/Z: thread groups
+
+
+@dataclass
+class Storage:
+    """`storage2D NAME { Texture = T; MipLevel = n; };`: a texture's mip level, written by compute passes."""
+    name: str
+    where: str
+    texture: str = ""
+    mip: int = 0
+    binding: int = 0
 
 
 @dataclass
@@ -163,6 +176,7 @@ class Effect:
     samplers: dict = field(default_factory=dict)
     uniforms: dict = field(default_factory=dict)
     techniques: list = field(default_factory=list)
+    storages: dict = field(default_factory=dict)
 
     def technique(self, name: str | None = None) -> Technique:
         if not self.techniques:
@@ -221,9 +235,9 @@ def _output_items(text, where: str, values: bool = False) -> list[tuple[str, str
 _TOP_KEYWORDS = {"texture", "texture1D", "texture2D", "texture3D", "sampler", "sampler1D", "sampler2D",
                  "sampler3D", "storage", "storage1D", "storage2D", "storage3D", "uniform", "technique"}
 _UNSUPPORTED_INTRINSICS = {
-    "tex2Dstore": "storage writes",
     "tex2Dlodoffset": "offset fetches", "tex2Doffset": "offset fetches", "atomicAdd": "atomics",
-    "barrier": "compute barriers", "groupshared": "groupshared memory",
+    "atomicMin": "atomics", "atomicMax": "atomics", "atomicAnd": "atomics", "atomicOr": "atomics",
+    "atomicXor": "atomics", "atomicExchange": "atomics", "atomicCompareExchange": "atomics",
 }
 # ReShade intrinsics that need the texture object itself: rewritten to prelude functions on the sampler's
 # separate image (see hlsl.PRELUDE).
@@ -233,6 +247,14 @@ _IMAGE_INTRINSICS = {"tex2Dfetch": "__ssilvb_fetch", "tex2Dsize": "__ssilvb_size
 # A gather's four texels, in D3D's order, fetched with the sampler's address mode (the prelude's numbering)
 _GATHER_ADDRESS = {"CLAMP": 0, "WRAP": 1, "MIRROR": 2, "BORDER": 3}
 _TYPE = re.compile(r"^(bool|int|uint|float)([1-4])?(?:x([1-4]))?$")
+STORAGE_BINDING_BASE = 512  # storage images' bindings, after every sampler's (1 + 2k, 2 + 2k)
+# A storage object's image format in SPIR-V (glslang's vk::image_format names) and element type
+_STORAGE_FORMAT = {"R8": "r8", "R16": "r16", "R16F": "r16f", "R32F": "r32f", "R32I": "r32i", "R32U": "r32ui",
+                   "RG8": "rg8", "RG16": "rg16", "RG16F": "rg16f", "RG32F": "rg32f", "RGBA8": "rgba8",
+                   "RGBA16": "rgba16", "RGBA16F": "rgba16f", "RGBA32F": "rgba32f", "RGB10A2": "rgb10_a2"}
+# ReShade's compute intrinsics that are HLSL's under another name
+_COMPUTE_RENAMES = {"barrier": "GroupMemoryBarrierWithGroupSync", "memoryBarrier": "AllMemoryBarrier",
+                    "groupMemoryBarrier": "GroupMemoryBarrier"}
 
 
 class _Parser:
@@ -361,11 +383,16 @@ class _Parser:
         out = []
         while not self.accept("}"):
             key = self.ident(f"a {what} property")
-            if key.text in ("ComputeShader", "DispatchSizeX", "DispatchSizeY", "DispatchSizeZ"):
-                raise FxError("compute passes are outside the supported subset (pixel shader passes only)",
-                              self.where(key))
             self.expect("=")
-            out.append((key, self.value({";"})))
+            if key.text == "ComputeShader":  # CS<8, 8> or CS<8, 8, 1>: the entry point and its threads per group
+                entry = self.ident("a compute shader")
+                threads = [1, 1, 1]
+                if self.accept("<"):
+                    threads = [int(_num_or_fail(v, "threads per group", self.where(entry)))
+                               for v in self._list(">")] + [1, 1]
+                out.append((key, (entry.text, tuple(threads[:3]))))
+            else:
+                out.append((key, self.value({";"})))
             self.expect(";")
         return out
 
@@ -439,6 +466,24 @@ class _Parser:
             raise FxError(f"sampler {s.name} names no Texture", s.where)
         return s
 
+    def storage(self, kw: Tok) -> Storage:
+        if kw.text in ("storage1D", "storage3D"):
+            raise FxError(f"'{kw.text}' is outside the supported subset (2D storage only)", self.where(kw))
+        name = self.ident("a storage name")
+        st = Storage(name.text, self.where(name))
+        self.annotations()
+        for key, v in self.states("storage"):
+            if key.text == "Texture":
+                st.texture = str(v)
+            elif key.text == "MipLevel":
+                st.mip = int(_num_or_fail(v, "MipLevel", self.where(key)))
+            else:
+                raise FxError(f"storage property {key.text!r} is outside the supported subset", self.where(key))
+        self.expect(";")
+        if not st.texture:
+            raise FxError(f"storage {st.name} names no Texture", st.where)
+        return st
+
     def uniform(self, kw: Tok) -> tuple[Uniform, str]:
         t = self.ident("a uniform type")
         m = _TYPE.match(t.text)
@@ -484,8 +529,11 @@ class _Parser:
             self.annotations()
             for key, v in self.states("pass"):
                 self._pass_state(ps, key, v)
-            if not ps.vertex_shader or not ps.pixel_shader:
-                raise FxError(f"pass {pname} needs VertexShader and PixelShader", ps.where)
+            if ps.compute_shader and (ps.vertex_shader or ps.pixel_shader or ps.render_targets):
+                raise FxError(f"pass {pname} is a compute pass: it takes no VertexShader, PixelShader or "
+                              "RenderTarget", ps.where)
+            if not ps.compute_shader and (not ps.vertex_shader or not ps.pixel_shader):
+                raise FxError(f"pass {pname} needs VertexShader and PixelShader (or ComputeShader)", ps.where)
             tech.passes.append(ps)
         return tech
 
@@ -528,7 +576,18 @@ class _Parser:
             if str(v).upper() != "TRIANGLELIST":
                 raise FxError(f"PrimitiveTopology {v!r} is outside the supported subset (TRIANGLELIST)", where)
         elif k == "ComputeShader":
-            raise FxError("compute passes are outside the supported subset (pixel shader passes only)", where)
+            ps.compute_shader, ps.threads = v
+            if any(t < 1 for t in ps.threads) or ps.threads[0] * ps.threads[1] * ps.threads[2] > 1024:
+                raise FxError(f"threads per group {ps.threads}: each at least 1, at most 1024 in all", where)
+        elif k in ("DispatchSizeX", "DispatchSizeY", "DispatchSizeZ"):
+            n = _num_or_fail(v, k, where)
+            if isinstance(n, float):
+                n = int(n)  # BUFFER_WIDTH / 8.0: converted to an integer, as for texture sizes
+            if n < 1:
+                raise FxError(f"{k} must be at least 1, got {v!r}", where)
+            d = list(ps.dispatch)
+            d["XYZ".index(k[-1])] = n
+            ps.dispatch = tuple(d)
         else:
             raise FxError(f"pass state {k!r} is outside the supported subset", where)
 
@@ -573,8 +632,6 @@ def parse(pre: Preprocessed, path: str) -> Effect:
             start_tok = t
             p.i += 1
             kw = t.text
-            if kw.startswith("storage"):
-                raise FxError("storage objects are outside the supported subset (no compute)", p.where(t))
             replacement = ""
             if kw.startswith("texture"):
                 d = p.texture(t)
@@ -587,6 +644,12 @@ def parse(pre: Preprocessed, path: str) -> Effect:
                 eff.samplers[d.name] = d
                 replacement = (f"[[vk::binding({d.binding}, 0)]] sampler2D {d.name}; "
                                f"[[vk::binding({d.binding + 1}, 0)]] Texture2D<float4> __tex_{d.name};")
+            elif kw.startswith("storage"):
+                d = p.storage(t)
+                _unique(eff, d.name, d.where)
+                d.binding = STORAGE_BINDING_BASE + len(eff.storages)
+                eff.storages[d.name] = d
+                replacement = f"\0storage:{d.name}"  # declared with its texture's format below
             elif kw == "uniform":
                 d, replacement = p.uniform(t)
                 _unique(eff, d.name, d.where)
@@ -609,9 +672,15 @@ def parse(pre: Preprocessed, path: str) -> Effect:
                           p.where(t))
         elif t.kind == "id" and t.text in _IMAGE_INTRINSICS:
             _rewrite_image_intrinsic(p, t, eff, edits)
+        elif t.kind == "id" and t.text == "tex2Dstore":
+            _rewrite_store(p, t, eff, edits)
+        elif t.kind == "id" and t.text in _COMPUTE_RENAMES and p.peek() is not None and p.peek().text == "(":
+            edits.append((t.start, t.end, _COMPUTE_RENAMES[t.text]))
         prev = t
     _check_references(eff)
     _check_unreachable(p)
+    _declare_storages(eff, edits)
+    _numthreads(p, eff, edits)
     eff.code = _apply(pre.text, edits)
     _check_entry_points(eff)
     return eff
@@ -642,7 +711,8 @@ def _check_entry_points(eff: Effect) -> None:
     """Every pass's shaders are functions of the effect (glslang would otherwise compile an empty module)."""
     for tech in eff.techniques:
         for ps in tech.passes:
-            for role, name in (("VertexShader", ps.vertex_shader), ("PixelShader", ps.pixel_shader)):
+            for role, name in (("VertexShader", ps.vertex_shader), ("PixelShader", ps.pixel_shader),
+                               ("ComputeShader", ps.compute_shader)):
                 if name and not re.search(rf"\b{re.escape(name)}\s*\(", eff.code):
                     raise FxError(f"pass {ps.name}: {role} = {name}, but the effect has no function {name}",
                                   ps.where)
@@ -679,6 +749,14 @@ def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> No
     lp, arg = p.peek(), p.peek(1)
     if lp is None or lp.text != "(" or arg is None:
         return
+    if t.text == "tex2Dfetch" and arg.kind == "id" and arg.text in eff.storages:
+        # tex2Dfetch(st, c) -> st[uint2(c)]: small edits around the arguments, which keep their own rewrites
+        args, close = _call_args(p)
+        if len(args) != 2:
+            raise FxError("tex2Dfetch(storage, coords) takes two arguments", p.where(t))
+        edits.append((t.start, p.toks[args[1][0]].start, f"{arg.text}[uint2("))
+        edits.append((p.toks[close].start, p.toks[close].end, ")]"))
+        return
     if arg.kind != "id" or arg.text not in eff.samplers:
         raise FxError(f"{t.text} on {arg.text!r}: the harness supports {t.text} only on samplers declared at "
                       "file scope (not on sampler parameters)", p.where(t))
@@ -689,11 +767,9 @@ def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> No
     edits.append((arg.start, arg.end, "__tex_" + arg.text))
 
 
-def _rewrite_gather(p: _Parser, t: Tok, s: Sampler, edits: list) -> None:
-    """tex2Dgather(s, uv, comp), tex2DgatherR(s, uv[, offset]) ... -> the prelude's four fetches in D3D's
-    order (lower left, lower right, upper right, upper left of the bilinear footprint) with the sampler's
-    address modes. The whole call is rewritten (its arguments split at top-level commas)."""
-    j, depth, args, start = p.i, 0, [], p.i + 1  # p.i: the "(" after the name
+def _call_args(p: _Parser) -> tuple[list[tuple[int, int]], int]:
+    """The argument token ranges [start, end) of the call whose "(" is at p.i, and the index of its ")"."""
+    j, depth, args, start = p.i, 0, [], p.i + 1
     while j < len(p.toks):
         x = p.toks[j].text
         if x in ("(", "[", "{"):
@@ -702,27 +778,91 @@ def _rewrite_gather(p: _Parser, t: Tok, s: Sampler, edits: list) -> None:
             depth -= 1
             if depth == 0:
                 args.append((start, j))
-                break
+                return args, j
         elif x == "," and depth == 1:
             args.append((start, j))
             start = j + 1
         j += 1
-    text = p.pre.text
+    raise FxError("unclosed call", p.where(p.toks[p.i]))
 
-    def arg(k):
-        a, b = args[k]
-        return text[p.toks[a].start:p.toks[b - 1].end]
+
+def _rewrite_store(p: _Parser, t: Tok, eff: Effect, edits: list) -> None:
+    """tex2Dstore(storage, coords, value) -> (storage[uint2(coords)] = (value)) (an RWTexture2D write), by
+    small edits around the arguments, which keep their own rewrites."""
+    if p.peek() is None or p.peek().text != "(":
+        return
+    args, close = _call_args(p)
+    if len(args) != 3:
+        raise FxError("tex2Dstore(storage, coords, value) takes three arguments", p.where(t))
+    a, b = args[0]
+    name = p.toks[a].text if b - a == 1 else ""
+    if name not in eff.storages:
+        raise FxError(f"tex2Dstore on {p.toks[a].text!r}: the harness supports it on storage objects declared at "
+                      "file scope", p.where(t))
+    edits.append((t.start, p.toks[args[1][0]].start, f"({name}[uint2("))
+    edits.append((p.toks[args[1][1]].start, p.toks[args[1][1]].end, ")] = ("))
+    edits.append((p.toks[close].start, p.toks[close].end, "))"))
+
+
+def _declare_storages(eff: Effect, edits: list) -> None:
+    for i, (a, b, rep) in enumerate(edits):
+        if rep.startswith("\0storage:"):
+            st = eff.storages[rep[len("\0storage:"):]]
+            tex = eff.textures.get(st.texture)
+            if tex is None or tex.semantic is not None:
+                raise FxError(f"storage {st.name} names {st.texture!r}, which is not a texture the effect "
+                              "declares with a size", st.where)
+            elem = {"R32I": "int4", "R32U": "uint4"}.get(tex.format, "float4")
+            edits[i] = (a, b, f'[[vk::binding({st.binding}, 0)]] [[vk::image_format("{_STORAGE_FORMAT[tex.format]}")]] '
+                              f"RWTexture2D<{elem}> {st.name};")
+
+
+def _numthreads(p: _Parser, eff: Effect, edits: list) -> None:
+    """glslang takes a compute entry point's threads per group from [numthreads(x, y, z)] on its definition;
+    FX gives them in the pass (CS<8, 8>): the attribute is written before the function."""
+    wanted: dict[str, tuple] = {}
+    for tech in eff.techniques:
+        for ps in tech.passes:
+            if ps.compute_shader:
+                if wanted.get(ps.compute_shader, ps.threads) != ps.threads:
+                    raise FxError(f"{ps.compute_shader} is dispatched with two sizes of thread group "
+                                  f"({wanted[ps.compute_shader]} and {ps.threads}): glslang fixes one per entry "
+                                  "point", ps.where)
+                wanted[ps.compute_shader] = ps.threads
+    depth = 0
+    for i, t in enumerate(p.toks):
+        if t.text in ("{", "("):
+            depth += 1
+        elif t.text in ("}", ")"):
+            depth -= 1
+        elif (depth == 0 and t.kind == "id" and t.text in wanted and i > 0 and p.toks[i - 1].kind == "id"
+              and i + 1 < len(p.toks) and p.toks[i + 1].text == "("):
+            x, y, z = wanted[t.text]
+            edits.append((p.toks[i - 1].start, p.toks[i - 1].start, f"[numthreads({x}, {y}, {z})] "))
+
+
+def _rewrite_gather(p: _Parser, t: Tok, s: Sampler, edits: list) -> None:
+    """tex2Dgather(s, uv, comp), tex2DgatherR(s, uv[, offset]) ... -> the prelude's four fetches in D3D's
+    order (lower left, lower right, upper right, upper left of the bilinear footprint) with the sampler's
+    address modes, by small edits around the arguments (which keep their own rewrites)."""
+    args, close = _call_args(p)
+    modes = f"{_GATHER_ADDRESS[s.address_u]}, {_GATHER_ADDRESS[s.address_v]}"
+    edits.append((t.start, p.toks[args[0][1]].end, f"__ssilvb_gather(__tex_{s.name},"))
     if t.text == "tex2Dgather":
         if len(args) != 3:
             raise FxError("tex2Dgather(sampler, coords, component) takes three arguments", p.where(t))
-        comp, offset = arg(2), "int2(0, 0)"
+        tail = f", int2(0, 0), {modes})"
     else:
         if len(args) not in (2, 3):
             raise FxError(f"{t.text}(sampler, coords[, offset]) takes two or three arguments", p.where(t))
-        comp, offset = str("RGBA".index(t.text[-1])), arg(2) if len(args) == 3 else "int2(0, 0)"
-    call = (f"__ssilvb_gather(__tex_{s.name}, {arg(1)}, {comp}, {offset}, {_GATHER_ADDRESS[s.address_u]}, "
-            f"{_GATHER_ADDRESS[s.address_v]})")
-    edits.append((t.start, p.toks[j].end, call))
+        comp = "RGBA".index(t.text[-1])
+        if len(args) == 3:  # the offset follows the coordinates: the component goes between
+            comma = p.toks[args[1][1]]
+            edits.append((comma.start, comma.end, f", {comp},"))
+            tail = f", {modes})"
+        else:
+            tail = f", {comp}, int2(0, 0), {modes})"
+    edits.append((p.toks[close].start, p.toks[close].end, tail))
 
 
 def _check_references(eff: Effect) -> None:

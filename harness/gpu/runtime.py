@@ -39,7 +39,7 @@ _BLEND_OP = {"ADD": vk.VK_BLEND_OP_ADD, "SUBTRACT": vk.VK_BLEND_OP_SUBTRACT,
              "REVSUBTRACT": vk.VK_BLEND_OP_REVERSE_SUBTRACT, "MIN": vk.VK_BLEND_OP_MIN, "MAX": vk.VK_BLEND_OP_MAX}
 # Descriptor kinds of a pass's bindings (EffectRunner._reflect_bindings)
 _DESCRIPTOR = {"ubo": vk.VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, "sampler": vk.VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER,
-               "image": vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE}
+               "image": vk.VK_DESCRIPTOR_TYPE_SAMPLED_IMAGE, "storage": vk.VK_DESCRIPTOR_TYPE_STORAGE_IMAGE}
 # spirv-cross reflection type -> (struct code, component count)
 _MEMBER = {"float": ("f", 1), "vec2": ("f", 2), "vec3": ("f", 3), "vec4": ("f", 4),
            "int": ("i", 1), "ivec2": ("i", 2), "ivec3": ("i", 3), "ivec4": ("i", 4),
@@ -78,6 +78,9 @@ class _Pass:
     ubo: tuple | None = None      # (buffer, memory, size)
     members: list = field(default_factory=list)  # (name, offset, type) of the uniform block
     modules: list = field(default_factory=list)
+    compute: bool = False
+    storage_views: list = field(default_factory=list)  # one mip level's view per storage object it writes
+    written: list = field(default_factory=list)        # the images its storage objects write (mips after)
 
 
 class EffectRunner:
@@ -124,7 +127,8 @@ class EffectRunner:
     # ---------------------------------------------------------------------------------------------------------
     # Resources
 
-    def _new_image(self, name: str, fx_format: str, width: int, height: int, mips: int) -> _Image:
+    def _new_image(self, name: str, fx_format: str, width: int, height: int, mips: int,
+                   storage: bool = False) -> _Image:
         fmt = FORMATS[fx_format]
         mips = max(1, min(mips, int(np.floor(np.log2(max(width, height)))) + 1))
         img = _Image(name, fmt, fx_format, width, height, mips)
@@ -132,7 +136,8 @@ class EffectRunner:
         img.image = vk.vkCreateImage(d, vk.VkImageCreateInfo(
             imageType=vk.VK_IMAGE_TYPE_2D, format=fmt.vk_format,
             extent=vk.VkExtent3D(width=width, height=height, depth=1), mipLevels=mips, arrayLayers=1,
-            samples=vk.VK_SAMPLE_COUNT_1_BIT, tiling=vk.VK_IMAGE_TILING_OPTIMAL, usage=_IMAGE_USAGE,
+            samples=vk.VK_SAMPLE_COUNT_1_BIT, tiling=vk.VK_IMAGE_TILING_OPTIMAL,
+            usage=_IMAGE_USAGE | (vk.VK_IMAGE_USAGE_STORAGE_BIT if storage else 0),
             sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE, initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED), None)
         img.memory = self.dev.allocate(vk.vkGetImageMemoryRequirements(d, img.image),
                                        vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)
@@ -171,7 +176,8 @@ class EffectRunner:
                 self.images[name] = img
                 self._borrowed.append(img)
             else:
-                self.images[name] = self._new_image(name, t.format, t.width, t.height, t.mip_levels)
+                stored = any(st.texture == name for st in getattr(self.effect, "storages", {}).values())
+                self.images[name] = self._new_image(name, t.format, t.width, t.height, t.mip_levels, stored)
         # The back buffer passes render here; COLOR is then refreshed from it (a pass may read COLOR).
         # `source` keeps the uploaded frame, so that every run starts from the game's colour.
         self.backbuffer = self._new_image("<backbuffer>", BACKBUFFER_FORMAT, w, h, 1)
@@ -264,6 +270,8 @@ class EffectRunner:
     def _create_pass(self, decl, modules: dict) -> _Pass:
         """A pass's uniform block and descriptor set (from reflection), render pass and framebuffer (its
         targets), and graphics pipeline."""
+        if decl.compute_shader:
+            return self._create_compute_pass(decl, modules[("comp", decl.compute_shader)])
         to_bb = not decl.render_targets
         targets = [self.backbuffer] if to_bb else [self.images[n] for n in decl.render_targets]
         p = _Pass(decl.name, decl, targets, to_bb)
@@ -274,6 +282,43 @@ class EffectRunner:
         self._create_descriptors(p, bindings)
         self._create_render_pass(p)
         self._create_pipeline(p, vert, frag)
+        return p
+
+    def _create_compute_pass(self, decl, comp) -> _Pass:
+        """A compute pass (ReShade 5+): its uniform block, descriptor set (samplers, images and the storage
+        objects' mip levels) and compute pipeline; it dispatches DispatchSizeX x Y x Z groups."""
+        d = self.dev.device
+        p = _Pass(decl.name, decl, [], False, compute=True)
+        bindings, p.members, size = reflect_bindings(p.name, comp)
+        if size:
+            buf, mem = self.dev.buffer(size, vk.VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT)
+            p.ubo = (buf, mem, size)
+        storage_views = {}
+        for kind, name in bindings.values():
+            if kind == "storage":
+                st = self.effect.storages[name]
+                img = self.images[st.texture]
+                if not 0 <= st.mip < img.mips:
+                    raise GpuError(f"{st.where}: storage {name} writes mip {st.mip} of {img.name}, which has "
+                                   f"{img.mips}")
+                storage_views[name] = vk.vkCreateImageView(d, vk.VkImageViewCreateInfo(
+                    image=img.image, viewType=vk.VK_IMAGE_VIEW_TYPE_2D, format=img.fmt.vk_format,
+                    components=vk.VkComponentMapping(r=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                     g=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                     b=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
+                                                     a=vk.VK_COMPONENT_SWIZZLE_IDENTITY),
+                    subresourceRange=_range(st.mip, 1)), None)
+                p.storage_views.append(storage_views[name])
+                if img not in p.written:
+                    p.written.append(img)
+        self._create_descriptors(p, bindings, vk.VK_SHADER_STAGE_COMPUTE_BIT, storage_views)
+        sm = vk.vkCreateShaderModule(d, vk.VkShaderModuleCreateInfo(codeSize=len(comp.spirv), pCode=comp.spirv),
+                                     None)
+        p.modules.append(sm)
+        stage = vk.VkPipelineShaderStageCreateInfo(stage=vk.VK_SHADER_STAGE_COMPUTE_BIT, module=sm,
+                                                   pName=comp.entry)
+        p.pipeline = vk.vkCreateComputePipelines(d, None, 1, [vk.VkComputePipelineCreateInfo(
+            stage=stage, layout=p.layout)], None)[0]
         return p
 
     def _reflect_bindings(self, p: _Pass, vert, frag) -> dict[int, tuple[str, str]]:
@@ -291,11 +336,12 @@ class EffectRunner:
                     raise GpuError(f"{p.decl.where}: pass {p.name} samples {tex.name}, which it also renders to")
         return bindings
 
-    def _create_descriptors(self, p: _Pass, bindings: dict[int, tuple[str, str]]) -> None:
+    def _create_descriptors(self, p: _Pass, bindings: dict[int, tuple[str, str]], stages: int = _ALL_GRAPHICS,
+                            storage_views: dict | None = None) -> None:
         """The pass's descriptor set layout, pipeline layout, pool and set, written with its uniform buffer,
-        samplers and images."""
+        samplers, images and (compute) storage images."""
         d = self.dev.device
-        p.set_layout, p.layout = make_layouts(d, bindings)
+        p.set_layout, p.layout = make_layouts(d, bindings, stages)
         counts: dict[int, int] = {}
         for k, _ in bindings.values():
             counts[_DESCRIPTOR[k]] = counts.get(_DESCRIPTOR[k], 0) + 1
@@ -312,6 +358,10 @@ class EffectRunner:
                 info = vk.VkDescriptorBufferInfo(buffer=p.ubo[0], offset=0, range=p.ubo[2])
                 writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
                                                       descriptorType=_DESCRIPTOR[k], pBufferInfo=[info]))
+            elif k == "storage":
+                info = vk.VkDescriptorImageInfo(imageView=storage_views[name], imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
+                writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
+                                                      descriptorType=_DESCRIPTOR[k], pImageInfo=[info]))
             else:
                 tex = self.images[self.effect.samplers[name].texture]
                 info = vk.VkDescriptorImageInfo(sampler=self.samplers[name] if k == "sampler" else None,
@@ -435,6 +485,18 @@ class EffectRunner:
         _copy(cmd, self.source, self.color)
         for i, p in enumerate(self.passes):
             vk.vkCmdWriteTimestamp(cmd, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, self.query_pool, 2 * i)
+            if p.compute:
+                vk.vkCmdBindPipeline(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline)
+                vk.vkCmdBindDescriptorSets(cmd, vk.VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1,
+                                           [p.descriptor_set], 0, None)
+                vk.vkCmdDispatch(cmd, *p.decl.dispatch)
+                _memory_barrier(cmd)
+                if p.decl.generate_mips:
+                    for img in p.written:
+                        self._generate_mips(cmd, img)
+                _memory_barrier(cmd)
+                vk.vkCmdWriteTimestamp(cmd, vk.VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, self.query_pool, 2 * i + 1)
+                continue
             t = p.targets[0]
             if p.to_backbuffer:
                 _copy(cmd, self.color, self.backbuffer)
@@ -522,10 +584,11 @@ class EffectRunner:
         return {n: decode(i.fmt, r, i.width, i.height) for n, i, r in zip(names, imgs, raws, strict=True)}
 
     def render_targets(self) -> list[str]:
-        """Textures the technique renders to, in pass order."""
+        """Textures the technique renders to (or writes through storage objects), in pass order."""
         out = []
         for p in self.passes:
-            for t in p.decl.render_targets:
+            names = p.decl.render_targets or [n for n, img in self.images.items() if any(img is w for w in p.written)]
+            for t in names:
                 if t not in out:
                     out.append(t)
         return out
@@ -538,6 +601,8 @@ class EffectRunner:
         for p in self.passes:
             for sm in p.modules:
                 vk.vkDestroyShaderModule(d, sm, None)
+            for v in p.storage_views:
+                vk.vkDestroyImageView(d, v, None)
             for obj, fn in ((p.pipeline, vk.vkDestroyPipeline), (p.framebuffer, vk.vkDestroyFramebuffer),
                             (p.render_pass, vk.vkDestroyRenderPass), (p.pool, vk.vkDestroyDescriptorPool),
                             (p.layout, vk.vkDestroyPipelineLayout),
@@ -584,19 +649,22 @@ class EffectRunner:
 # Pipeline objects. Module-level so that harness.gpu.isa builds exactly the pipelines the runner runs, on a
 # device that cannot run them.
 
-def reflect_bindings(pass_name: str, vert, frag) -> tuple[dict[int, tuple[str, str]], list, int]:
-    """Descriptor bindings from reflection, merged over both stages: binding -> (kind, name), kind being
-    "sampler" (name: the sampler), "image" (the sampler whose texture tex2Dfetch reads) or "ubo"; and the
-    uniform block's members (name, offset, type) and size in bytes."""
+def reflect_bindings(pass_name: str, *stages) -> tuple[dict[int, tuple[str, str]], list, int]:
+    """Descriptor bindings from reflection, merged over the pass's stages (vertex and pixel, or compute):
+    binding -> (kind, name), kind being "sampler" (name: the sampler), "image" (the sampler whose texture
+    tex2Dfetch reads), "storage" (a storage object) or "ubo"; and the uniform block's members (name, offset,
+    type) and size in bytes."""
     bindings: dict[int, tuple[str, str]] = {}
     members: list = []
     size = 0
-    for m in (vert, frag):
+    for m in stages:
         r = m.reflection
         for t in r.get("textures", []):
             bindings[t["binding"]] = ("sampler", t["name"])
         for t in r.get("separate_images", []):
             bindings[t["binding"]] = ("image", t["name"][len("__tex_"):])
+        for t in r.get("images", []):
+            bindings[t["binding"]] = ("storage", t["name"])
         for u in r.get("ubos", []):
             bindings[u["binding"]] = ("ubo", u["name"])
             these = r["types"][u["type"]]["members"]
@@ -607,10 +675,10 @@ def reflect_bindings(pass_name: str, vert, frag) -> tuple[dict[int, tuple[str, s
     return bindings, members, size
 
 
-def make_layouts(d, bindings: dict[int, tuple[str, str]]):
+def make_layouts(d, bindings: dict[int, tuple[str, str]], stages: int = _ALL_GRAPHICS):
     """A pass's descriptor set layout and pipeline layout."""
     layout_bindings = [vk.VkDescriptorSetLayoutBinding(binding=b, descriptorType=_DESCRIPTOR[k],
-                                                        descriptorCount=1, stageFlags=_ALL_GRAPHICS)
+                                                        descriptorCount=1, stageFlags=stages)
                        for b, (k, _) in sorted(bindings.items())]
     set_layout = vk.vkCreateDescriptorSetLayout(d, vk.VkDescriptorSetLayoutCreateInfo(
         bindingCount=len(layout_bindings), pBindings=layout_bindings or None), None)

@@ -80,6 +80,8 @@ def pass_statistics(device: Device, effect, modules: dict, width: int, height: i
     d = device.device
     out = []
     for decl in effect.technique(technique).passes:
+        if decl.compute_shader:
+            raise GpuError(f"{decl.where}: pass {decl.name} is a compute pass: ssilvb isa measures pixel passes")
         vert, frag = modules[("vert", decl.vertex_shader)], modules[("frag", decl.pixel_shader)]
         formats = ([FORMATS[BACKBUFFER_FORMAT].vk_format] if not decl.render_targets else
                    [FORMATS[effect.textures[n].format].vk_format for n in decl.render_targets])

@@ -134,8 +134,11 @@ def test_preprocessor_errors_name_file_and_line(tmp_path):
 
 
 @pytest.mark.parametrize("snippet, message", [
-    ("technique X { pass { ComputeShader = CS<8, 8>; } }", "compute passes are outside the supported subset"),
-    ("storage2D S { Texture = T; };", "storage objects are outside the supported subset"),
+    ("technique X { pass { ComputeShader = CS<8, 8>; } }", "ComputeShader = CS, but the effect has no function CS"),
+    ("technique X { pass { ComputeShader = CS<64, 64>; } }", "at most 1024 in all"),
+    ("storage2D S { Texture = Nowhere; };", "storage S names 'Nowhere', which is not a texture"),
+    ("storage3D S { Texture = T; };", "'storage3D' is outside the supported subset"),
+    ("void f() { atomicAdd(s, int2(0, 0), 1); }", "'atomicAdd' (atomics) is outside the supported subset"),
     ("texture1D L { Width = 4; };", "'texture1D' is outside the supported subset"),
     ("sampler sT { Texture = T; AddressU = SIDEWAYS; };", "AddressU must be one of"),
     ("texture U { Width = 4; Height = 4; Format = RGB9E5; };", "texture format 'RGB9E5'"),

@@ -156,3 +156,17 @@ def test_gathers_return_d3ds_four_texels(frame, gpu):
         assert np.allclose(out[2, x], quad(src, x - 1, 0)), x               # the offset
         assert np.allclose(out[3, x], quad(10 * src, x, 0)), x              # component 1: green
         assert np.allclose(out[1, x], quad(10 * src, 3, 1, wrap=True)), x   # WRAP across the edge
+
+
+def test_compute_passes_storage_groupshared_and_barriers(frame, gpu):
+    """ReShade 5's compute passes: threads write through a storage object, a group sums in groupshared memory
+    after a barrier, a second pass reads the first's texture through its storage object, a pixel pass shows it."""
+    res = run_effect(frame, PROBES / "compute.fx", device=gpu, repeat=1, warmup=0)
+    grid, copy, final = res.outputs["Grid"], res.outputs["Copy"], res.outputs["final"]
+    y, x = np.mgrid[0:16, 0:16]
+    group_sum = np.where(x < 8, 28.0 * 8, 92.0 * 8)  # the x of a group's 64 threads, summed
+    assert np.array_equal(grid[..., 0], x) and np.array_equal(grid[..., 1], y)
+    assert np.array_equal(grid[..., 2], group_sum) and np.all(grid[..., 3] == 1)
+    assert np.allclose(copy, grid * 0.5)
+    assert np.allclose(final[:16, :16, :2], grid[..., :2], atol=0.05)  # through the half-float back buffer
+    assert list(res.pass_ms) == ["pass0", "pass1", "pass2"]
