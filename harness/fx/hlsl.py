@@ -32,6 +32,18 @@ float4 __ssilvb_fetch(Texture2D<float4> t, int4 c) { return t.Load(int3(c.xy, c.
 float4 __ssilvb_fetch(Texture2D<float4> t, int2 c, int lod) { return t.Load(int3(c, lod)); }
 int2 __ssilvb_size(Texture2D<float4> t, int lod) { uint w, h, n; t.GetDimensions(lod, w, h, n); return int2(w, h); }
 int2 __ssilvb_size(Texture2D<float4> t) { return __ssilvb_size(t, 0); }
+float3 __ssilvb_srgb_decode(float3 c)
+{
+    c = max(c, 0.0);
+    return c <= 0.04045 ? c / 12.92 : pow((c + 0.055) / 1.055, 2.4);
+}
+float4 __ssilvb_srgb_decode(float4 c) { return float4(__ssilvb_srgb_decode(c.rgb), c.a); }
+float3 __ssilvb_srgb_encode(float3 c)
+{
+    c = saturate(c);
+    return c <= 0.0031308 ? c * 12.92 : 1.055 * pow(c, 1.0 / 2.4) - 0.055;
+}
+float4 __ssilvb_srgb_encode(float4 c) { return float4(__ssilvb_srgb_encode(c.rgb), c.a); }
 int __ssilvb_address(int i, int n, int mode)
 {
     if (mode == 1) return ((i % n) + n) % n;

@@ -66,7 +66,7 @@ def flatten(pre: Preprocessed) -> Preprocessed:
                     edits.append((t.start, t.end, SEP.join((*scope[:k], t.text))))
                     break
         i += 1
-    return Preprocessed(_apply(pre.text, edits), pre.lines)
+    return Preprocessed(_apply(pre.text, edits), pre.lines, pre.definitions)
 
 
 def _resolve_qualified(path, scope, declared):

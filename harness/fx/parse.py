@@ -261,6 +261,7 @@ class _Parser:
     def __init__(self, pre: Preprocessed, toks: list[Tok], path: str):
         self.pre, self.toks, self.path, self.i = pre, toks, path, 0
         self.constants: dict = {}  # file-scope `static const` values, for declarations that use them
+        self.effect_textures: dict = {}  # texture name -> semantic, for rewrites that need it
 
     # cursor helpers
     def peek(self, k: int = 0) -> Tok | None:
@@ -670,6 +671,10 @@ def parse(pre: Preprocessed, path: str) -> Effect:
         elif t.kind == "id" and t.text in _UNSUPPORTED_INTRINSICS:
             raise FxError(f"'{t.text}' ({_UNSUPPORTED_INTRINSICS[t.text]}) is outside the supported subset",
                           p.where(t))
+        elif t.kind == "id" and t.text in _SAMPLING and _decodes_in_shader(p, eff):
+            _wrap_call(p, t, "__ssilvb_srgb_decode(", edits)
+            if t.text in _IMAGE_INTRINSICS:
+                _rewrite_image_intrinsic(p, t, eff, edits)
         elif t.kind == "id" and t.text in _IMAGE_INTRINSICS:
             _rewrite_image_intrinsic(p, t, eff, edits)
         elif t.kind == "id" and t.text == "tex2Dstore":
@@ -681,7 +686,7 @@ def parse(pre: Preprocessed, path: str) -> Effect:
     _check_unreachable(p)
     _declare_storages(eff, edits)
     _numthreads(p, eff, edits)
-    eff.code = _apply(pre.text, edits)
+    eff.code = _apply(pre.text, edits) + _srgb_write_entries(p, eff)
     _check_entry_points(eff)
     return eff
 
@@ -761,10 +766,100 @@ def _rewrite_image_intrinsic(p: _Parser, t: Tok, eff: Effect, edits: list) -> No
         raise FxError(f"{t.text} on {arg.text!r}: the harness supports {t.text} only on samplers declared at "
                       "file scope (not on sampler parameters)", p.where(t))
     if t.text.startswith("tex2Dgather"):
+        p.effect_textures = {n: x.semantic for n, x in eff.textures.items()}
         _rewrite_gather(p, t, eff.samplers[arg.text], edits)
         return
     edits.append((t.start, t.end, _IMAGE_INTRINSICS[t.text]))
     edits.append((arg.start, arg.end, "__tex_" + arg.text))
+
+
+_SAMPLING = {"tex2D", "tex2Dlod", "tex2Dgrad", "tex2Dbias", "tex2Dproj", "tex2Dfetch"}
+
+
+def _sdr(eff: Effect) -> bool:
+    """An SDR back buffer (BUFFER_COLOR_SPACE 1, sRGB-encoded values): in ReShade an 8-bit one, whose sRGB view
+    SRGBTexture and SRGBWriteEnable use; an HDR one has none, and ReShade ignores both flags there."""
+    return str(eff.pre.definitions.get("BUFFER_COLOR_SPACE", "1")) in ("0", "1")
+
+
+def _decodes_in_shader(p: _Parser, eff: Effect) -> bool:
+    """Whether the sampling call at p.i - 1 reads the back buffer through an SRGBTexture sampler: the harness's
+    back buffer is float (captures are), so the sRGB decode ReShade's 8-bit sRGB view does is written into the
+    shader. Exact at texel centres; between texels it filters encoded values where ReShade filters decoded
+    ones. (An 8-bit texture gets a real sRGB view in the runtime.)"""
+    arg = p.peek(1)
+    if p.peek() is None or p.peek().text != "(" or arg is None or arg.text not in eff.samplers:
+        return False
+    s = eff.samplers[arg.text]
+    tex = eff.textures.get(s.texture)
+    return s.srgb and tex is not None and tex.semantic == "COLOR" and _sdr(eff)
+
+
+def _wrap_call(p: _Parser, t: Tok, prefix: str, edits: list) -> None:
+    """prefix + the call at t + ")" (small edits: the call's own rewrites stay)."""
+    _, close = _call_args(p)
+    edits.append((t.start, t.start, prefix))
+    edits.append((p.toks[close].end, p.toks[close].end, ")"))
+
+
+def _srgb_write_entries(p: _Parser, eff: Effect) -> str:
+    """Passes with SRGBWriteEnable that write the back buffer of an SDR frame: ReShade's 8-bit sRGB view encodes
+    what the pixel shader returns; the harness's float back buffer cannot, so the pass runs a wrapper entry
+    point that encodes the shader's result (appended after the code, one per pixel shader). With blending the
+    view would blend decoded values: that is refused rather than approximated."""
+    out, done = [], set()
+    for tech in eff.techniques:
+        for ps in tech.passes:
+            if not ps.srgb_write or ps.render_targets or ps.compute_shader or not _sdr(eff):
+                continue
+            if ps.blend:
+                raise FxError(f"pass {ps.name}: SRGBWriteEnable with blending into the back buffer is outside the "
+                              "harness's supported subset (its float back buffer has no sRGB view to blend in)",
+                              ps.where)
+            name = ps.pixel_shader
+            wrapper = f"__ssilvb_srgbw_{name}"
+            if name not in done:
+                out.append(_encode_wrapper(p, name, wrapper, ps.where))
+                done.add(name)
+            ps.pixel_shader = wrapper
+    return "".join(out)
+
+
+def _encode_wrapper(p: _Parser, name: str, wrapper: str, where: str) -> str:
+    toks, depth = p.toks, 0
+    for i, t in enumerate(toks):
+        if t.text in ("{", "("):
+            depth += 1
+        elif t.text in ("}", ")"):
+            depth -= 1
+        elif depth == 0 and t.text == name and i > 0 and toks[i - 1].kind == "id" and \
+                i + 1 < len(toks) and toks[i + 1].text == "(":
+            at = p.i
+            p.i = i + 1
+            args, close = _call_args(p)
+            p.i = at
+            j = close + 1
+            semantic = ""
+            if j + 1 < len(toks) and toks[j].text == ":":
+                semantic = f" : {toks[j + 1].text}"
+                j += 2
+            if j >= len(toks) or toks[j].text != "{":
+                continue  # a prototype
+            params, names = [], []
+            for a, b in args:
+                words = [x.text for x in toks[a:b]]
+                if not words:
+                    continue
+                if "out" in words or "inout" in words:
+                    raise FxError(f"{name}: SRGBWriteEnable on a pixel shader with out parameters is outside the "
+                                  "harness's supported subset", where)
+                params.append(p.pre.text[toks[a].start:toks[b - 1].end])
+                cut = words.index(":") if ":" in words else len(words)
+                names.append(words[cut - 1])
+            ret = toks[i - 1].text
+            return (f"\n{ret} {wrapper}({', '.join(params)}){semantic} "
+                    f"{{ return __ssilvb_srgb_encode({name}({', '.join(names)})); }}\n")
+    raise FxError(f"SRGBWriteEnable: no definition of the pixel shader {name}", where)
 
 
 def _call_args(p: _Parser) -> tuple[list[tuple[int, int]], int]:
@@ -846,6 +941,9 @@ def _rewrite_gather(p: _Parser, t: Tok, s: Sampler, edits: list) -> None:
     order (lower left, lower right, upper right, upper left of the bilinear footprint) with the sampler's
     address modes, by small edits around the arguments (which keep their own rewrites)."""
     args, close = _call_args(p)
+    if s.srgb and p.effect_textures.get(s.texture) == "COLOR":
+        raise FxError(f"{t.text} through an SRGBTexture sampler of the back buffer is outside the harness's "
+                      "supported subset", p.where(t))
     modes = f"{_GATHER_ADDRESS[s.address_u]}, {_GATHER_ADDRESS[s.address_v]}"
     edits.append((t.start, p.toks[args[0][1]].end, f"__ssilvb_gather(__tex_{s.name},"))
     if t.text == "tex2Dgather":

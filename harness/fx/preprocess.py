@@ -13,7 +13,7 @@ import re
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import FxError
@@ -31,6 +31,7 @@ class Preprocessed:
     """Expanded text plus, for each of its lines, where it came from."""
     text: str
     lines: list[tuple[str, int]]  # per output line (0-based index): (original file, 1-based line)
+    definitions: dict = field(default_factory=dict)  # the macros it was expanded with
 
     def where(self, index: int) -> str:
         if 0 <= index < len(self.lines):
@@ -234,7 +235,9 @@ def preprocess(effect: Path, definitions: dict[str, str], include_dirs: list[Pat
 
         if proc.returncode != 0:
             raise FxError(_first_error(proc.stdout + proc.stderr, unstage, str(effect)))
-        return _split_lines(proc.stdout, unstage, str(effect))
+        out = _split_lines(proc.stdout, unstage, str(effect))
+        out.definitions = dict(definitions)
+        return out
 
 
 def _display(p: Path) -> str:

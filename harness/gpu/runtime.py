@@ -60,6 +60,8 @@ class _Image:
     view: object = None         # all mip levels: for sampling
     target_view: object = None  # mip 0: for rendering
     mip_filter: int = 0         # blit filter for mip generation: linear where the format supports it
+    srgb_view: object = None         # RGBA8 only: the same texels read with sRGB decoding (SRGBTexture)
+    srgb_target_view: object = None  # and written with sRGB encoding (SRGBWriteEnable)
 
 
 @dataclass
@@ -113,8 +115,6 @@ class EffectRunner:
                     compareEnable=vk.VK_FALSE, compareOp=vk.VK_COMPARE_OP_ALWAYS, minLod=s.min_lod,
                     maxLod=s.max_lod, borderColor=vk.VK_BORDER_COLOR_FLOAT_TRANSPARENT_BLACK,
                     unnormalizedCoordinates=vk.VK_FALSE), None)
-                if s.srgb:
-                    raise GpuError(f"{s.where}: SRGBTexture is outside the harness's supported subset")
             for p in self.tech.passes:
                 self.passes.append(self._create_pass(p, modules))
             self._create_queries()
@@ -133,7 +133,9 @@ class EffectRunner:
         mips = max(1, min(mips, int(np.floor(np.log2(max(width, height)))) + 1))
         img = _Image(name, fmt, fx_format, width, height, mips)
         d = self.dev.device
+        srgb = fmt.vk_format == vk.VK_FORMAT_R8G8B8A8_UNORM and not storage
         img.image = vk.vkCreateImage(d, vk.VkImageCreateInfo(
+            flags=vk.VK_IMAGE_CREATE_MUTABLE_FORMAT_BIT if srgb else 0,
             imageType=vk.VK_IMAGE_TYPE_2D, format=fmt.vk_format,
             extent=vk.VkExtent3D(width=width, height=height, depth=1), mipLevels=mips, arrayLayers=1,
             samples=vk.VK_SAMPLE_COUNT_1_BIT, tiling=vk.VK_IMAGE_TILING_OPTIMAL,
@@ -143,9 +145,9 @@ class EffectRunner:
                                        vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)
         vk.vkBindImageMemory(d, img.image, img.memory, 0)
 
-        def view(levels):
+        def view(levels, vk_format=fmt.vk_format):
             return vk.vkCreateImageView(d, vk.VkImageViewCreateInfo(
-                image=img.image, viewType=vk.VK_IMAGE_VIEW_TYPE_2D, format=fmt.vk_format,
+                image=img.image, viewType=vk.VK_IMAGE_VIEW_TYPE_2D, format=vk_format,
                 components=vk.VkComponentMapping(r=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
                                                  g=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
                                                  b=vk.VK_COMPONENT_SWIZZLE_IDENTITY,
@@ -153,6 +155,9 @@ class EffectRunner:
                 subresourceRange=_range(0, levels)), None)
         img.view = view(mips)
         img.target_view = view(1)
+        if srgb:
+            img.srgb_view = view(mips, vk.VK_FORMAT_R8G8B8A8_SRGB)
+            img.srgb_target_view = view(1, vk.VK_FORMAT_R8G8B8A8_SRGB)
         props = vk.vkGetPhysicalDeviceFormatProperties(self.dev.physical, fmt.vk_format)
         linear = props.optimalTilingFeatures & vk.VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT
         img.mip_filter = vk.VK_FILTER_LINEAR if linear else vk.VK_FILTER_NEAREST
@@ -276,8 +281,6 @@ class EffectRunner:
         targets = [self.backbuffer] if to_bb else [self.images[n] for n in decl.render_targets]
         p = _Pass(decl.name, decl, targets, to_bb)
         vert, frag = modules[("vert", decl.vertex_shader)], modules[("frag", decl.pixel_shader)]
-        if decl.srgb_write:
-            raise GpuError(f"{decl.where}: SRGBWriteEnable is outside the harness's supported subset")
         bindings = self._reflect_bindings(p, vert, frag)
         self._create_descriptors(p, bindings)
         self._create_render_pass(p)
@@ -364,8 +367,10 @@ class EffectRunner:
                                                       descriptorType=_DESCRIPTOR[k], pImageInfo=[info]))
             else:
                 tex = self.images[self.effect.samplers[name].texture]
+                srgb = self.effect.samplers[name].srgb and tex.srgb_view is not None
                 info = vk.VkDescriptorImageInfo(sampler=self.samplers[name] if k == "sampler" else None,
-                                                imageView=tex.view, imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
+                                                imageView=tex.srgb_view if srgb else tex.view,
+                                                imageLayout=vk.VK_IMAGE_LAYOUT_GENERAL)
                 writes.append(vk.VkWriteDescriptorSet(dstSet=p.descriptor_set, dstBinding=b, descriptorCount=1,
                                                       descriptorType=_DESCRIPTOR[k], pImageInfo=[info]))
         if writes:
@@ -374,11 +379,17 @@ class EffectRunner:
     def _create_render_pass(self, p: _Pass) -> None:
         """The pass's render pass (make_render_pass) and its framebuffer over the targets' mip 0."""
         d = self.dev.device
-        p.render_pass = make_render_pass(d, [t.fmt.vk_format for t in p.targets], p.decl.clear)
+        # SRGBWriteEnable: 8-bit targets are written through their sRGB view (encoded, blended decoded), as in
+        # ReShade; other formats have none and ReShade ignores the flag (the float back buffer: see
+        # harness.fx.parse._srgb_write_entries)
+        srgb = [p.decl.srgb_write and t.srgb_target_view is not None for t in p.targets]
+        p.render_pass = make_render_pass(d, [vk.VK_FORMAT_R8G8B8A8_SRGB if s else t.fmt.vk_format
+                                             for t, s in zip(p.targets, srgb, strict=True)], p.decl.clear)
         w, h = p.targets[0].width, p.targets[0].height
         p.framebuffer = vk.vkCreateFramebuffer(d, vk.VkFramebufferCreateInfo(
             renderPass=p.render_pass, attachmentCount=len(p.targets),
-            pAttachments=[t.target_view for t in p.targets], width=w, height=h, layers=1), None)
+            pAttachments=[t.srgb_target_view if s else t.target_view for t, s in zip(p.targets, srgb, strict=True)],
+            width=w, height=h, layers=1), None)
 
     def _create_pipeline(self, p: _Pass, vert, frag) -> None:
         p.pipeline, p.modules = make_pipeline(self.dev.device, p.decl, vert, frag, p.layout, p.render_pass,
@@ -625,7 +636,7 @@ class EffectRunner:
             if extra is not None and extra not in imgs:
                 imgs.append(extra)
         for img in imgs:
-            for v in (img.view, img.target_view):
+            for v in (img.view, img.target_view, img.srgb_view, img.srgb_target_view):
                 if v is not None:
                     vk.vkDestroyImageView(d, v, None)
             if img.image is not None:

@@ -170,3 +170,33 @@ def test_compute_passes_storage_groupshared_and_barriers(frame, gpu):
     assert np.allclose(copy, grid * 0.5)
     assert np.allclose(final[:16, :16, :2], grid[..., :2], atol=0.05)  # through the half-float back buffer
     assert list(res.pass_ms) == ["pass0", "pass1", "pass2"]
+
+
+def test_srgb_texture_and_srgb_write(frame, gpu):
+    """An 8-bit texture written through SRGBWriteEnable holds encode(0.5) and reads 0.5 again through
+    SRGBTexture; the back buffer through SRGBTexture is the frame in linear light, and written back through
+    SRGBWriteEnable is the frame again. On an HDR frame (scRGB) ReShade's back buffer has no sRGB view: both
+    flags change nothing there."""
+    import dataclasses
+
+    from harness.io import to_linear
+    res = run_effect(frame, PROBES / "srgb.fx", device=gpu, repeat=1, warmup=0)
+    out, final = res.outputs["Out"], res.outputs["final"]
+    assert np.allclose(out[..., 0], 1.055 * 0.5 ** (1 / 2.4) - 0.055, atol=1 / 255)  # Vulkan's sRGB rounding
+    assert np.allclose(out[..., 1], 0.5, atol=0.005)  # through the 8-bit value's own rounding
+    assert np.allclose(out[..., 2], to_linear(frame.colour)[..., 0], atol=1e-3)  # tex2D
+    assert np.allclose(out[..., 3], to_linear(frame.colour)[..., 1], atol=1e-3)  # tex2Dfetch
+    assert np.allclose(final[..., :3], frame.colour, atol=2e-3)
+    hdr = dataclasses.replace(frame, colour_encoding="linear", colour=frame.colour * 3.0)
+    res = run_effect(hdr, PROBES / "srgb.fx", device=gpu, repeat=1, warmup=0)
+    assert np.allclose(res.outputs["Out"][..., 2], hdr.colour[..., 0], atol=1e-2)
+    assert np.allclose(res.outputs["final"][..., :3], hdr.colour, atol=1e-2)
+
+
+def test_srgb_write_with_blending_into_the_back_buffer_is_a_clear_error(tmp_path, frame, gpu):
+    (tmp_path / "b.fx").write_text('#include "ReShade.fxh"\n'
+                                   "float4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n"
+                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
+                                   "  SRGBWriteEnable = true; BlendEnable = true; DestBlend = ONE; } }\n")
+    with pytest.raises(FxError, match=r"b\.fx:3: pass pass0: SRGBWriteEnable with blending into the back buffer"):
+        run_effect(frame, tmp_path / "b.fx", device=gpu, repeat=1, warmup=0)
