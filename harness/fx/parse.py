@@ -143,6 +143,7 @@ class Pass:
     srgb_write: bool = False
     generate_mips: bool = True
     vertex_count: int = 3
+    stencil: dict = field(default_factory=dict)  # StencilEnable and its states, when enabled
     compute_shader: str = ""          # a compute pass (ReShade 5+): its entry point, threads per group
     threads: tuple = (1, 1, 1)
     dispatch: tuple = (1, 1, 1)       # DispatchSizeX/Y/Z: thread groups
@@ -247,6 +248,20 @@ _IMAGE_INTRINSICS = {"tex2Dfetch": "__ssilvb_fetch", "tex2Dsize": "__ssilvb_size
 # A gather's four texels, in D3D's order, fetched with the sampler's address mode (the prelude's numbering)
 _GATHER_ADDRESS = {"CLAMP": 0, "WRAP": 1, "MIRROR": 2, "BORDER": 3}
 _TYPE = re.compile(r"^(bool|int|uint|float)([1-4])?(?:x([1-4]))?$")
+# Stencil states (ReShade's names and their aliases) -> (key, kind); the comparison functions and operations
+# map to Vulkan's enumerations' names
+_STENCIL_STATES = {"StencilEnable": ("enable", "bool"), "StencilReadMask": ("read_mask", "int"),
+                   "StencilWriteMask": ("write_mask", "int"), "StencilRef": ("ref", "int"),
+                   "StencilReference": ("ref", "int"), "StencilFunc": ("func", "func"),
+                   "StencilPass": ("pass", "op"), "StencilPassOp": ("pass", "op"), "StencilFail": ("fail", "op"),
+                   "StencilFailOp": ("fail", "op"), "StencilZFail": ("depth_fail", "op"),
+                   "StencilDepthFail": ("depth_fail", "op"), "StencilDepthFailOp": ("depth_fail", "op")}
+STENCIL_FUNCS = {"NEVER": "NEVER", "LESS": "LESS", "EQUAL": "EQUAL", "LEQUAL": "LESS_OR_EQUAL",
+                 "LESSEQUAL": "LESS_OR_EQUAL", "GREATER": "GREATER", "NOTEQUAL": "NOT_EQUAL",
+                 "GEQUAL": "GREATER_OR_EQUAL", "GREATEREQUAL": "GREATER_OR_EQUAL", "ALWAYS": "ALWAYS"}
+STENCIL_OPS = {"KEEP": "KEEP", "ZERO": "ZERO", "REPLACE": "REPLACE", "INCRSAT": "INCREMENT_AND_CLAMP",
+               "INCR": "INCREMENT_AND_WRAP", "DECRSAT": "DECREMENT_AND_CLAMP", "DECR": "DECREMENT_AND_WRAP",
+               "INVERT": "INVERT"}
 STORAGE_BINDING_BASE = 512  # storage images' bindings, after every sampler's (1 + 2k, 2 + 2k)
 # A storage object's image format in SPIR-V (glslang's vk::image_format names) and element type
 _STORAGE_FORMAT = {"R8": "r8", "R16": "r16", "R16F": "r16f", "R32F": "r32f", "R32I": "r32i", "R32U": "r32ui",
@@ -576,6 +591,18 @@ class _Parser:
         elif k == "PrimitiveTopology":
             if str(v).upper() != "TRIANGLELIST":
                 raise FxError(f"PrimitiveTopology {v!r} is outside the supported subset (TRIANGLELIST)", where)
+        elif k in _STENCIL_STATES:
+            key, kind = _STENCIL_STATES[k]
+            if kind == "bool":
+                ps.stencil[key] = bool(v)
+            elif kind == "int":
+                ps.stencil[key] = int(_num_or_fail(v, k, where)) & 0xFF
+            else:
+                name = str(v).upper()
+                table = STENCIL_FUNCS if kind == "func" else STENCIL_OPS
+                if name not in table:
+                    raise FxError(f"{k} must be one of {', '.join(table)}, got {v!r}", where)
+                ps.stencil[key] = table[name]
         elif k == "ComputeShader":
             ps.compute_shader, ps.threads = v
             if any(t < 1 for t in ps.threads) or ps.threads[0] * ps.threads[1] * ps.threads[2] > 1024:

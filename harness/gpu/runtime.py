@@ -103,9 +103,11 @@ class EffectRunner:
         self.passes: list[_Pass] = []
         self.uniform_values = {name: list(u.default) for name, u in effect.uniforms.items()}
         self._staging = None
+        self.stencil = None  # (image, memory, view, format, aspect): ReShade's one stencil buffer, when a pass uses it
         d = device.device
         try:
             self._create_images()
+            self._create_stencil()
             for name, s in effect.samplers.items():
                 self.samplers[name] = vk.vkCreateSampler(d, vk.VkSamplerCreateInfo(
                     magFilter=_FILTER[s.mag_filter], minFilter=_FILTER[s.min_filter],
@@ -231,6 +233,51 @@ class EffectRunner:
             vk.vkEndCommandBuffer(cmd)
             self.dev.submit_and_wait(cmd)
             vk.vkFreeCommandBuffers(self.dev.device, self.dev.pool, 1, [cmd])
+
+    def _create_stencil(self) -> None:
+        """ReShade gives an effect one stencil buffer the size of the back buffer, cleared to 0 at the start of
+        each frame before its first use (here: at the start of every frame)."""
+        if not any(p.stencil.get("enable") for p in self.tech.passes):
+            return
+        d, phys = self.dev.device, self.dev.physical
+        both = vk.VK_IMAGE_ASPECT_DEPTH_BIT | vk.VK_IMAGE_ASPECT_STENCIL_BIT
+        candidates = ((vk.VK_FORMAT_S8_UINT, vk.VK_IMAGE_ASPECT_STENCIL_BIT),
+                      (vk.VK_FORMAT_D24_UNORM_S8_UINT, both), (vk.VK_FORMAT_D32_SFLOAT_S8_UINT, both))
+        usable = [c for c in candidates if vk.vkGetPhysicalDeviceFormatProperties(phys, c[0]).optimalTilingFeatures
+                  & vk.VK_FORMAT_FEATURE_DEPTH_STENCIL_ATTACHMENT_BIT]
+        if not usable:
+            raise GpuError("the device offers no stencil format for the passes' StencilEnable")
+        fmt, aspect = usable[0]
+        image = vk.vkCreateImage(d, vk.VkImageCreateInfo(
+            imageType=vk.VK_IMAGE_TYPE_2D, format=fmt, extent=vk.VkExtent3D(width=self.width, height=self.height,
+                                                                             depth=1),
+            mipLevels=1, arrayLayers=1, samples=vk.VK_SAMPLE_COUNT_1_BIT, tiling=vk.VK_IMAGE_TILING_OPTIMAL,
+            usage=vk.VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | vk.VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+            sharingMode=vk.VK_SHARING_MODE_EXCLUSIVE, initialLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED), None)
+        memory = self.dev.allocate(vk.vkGetImageMemoryRequirements(d, image), vk.VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT)
+        vk.vkBindImageMemory(d, image, memory, 0)
+        view = vk.vkCreateImageView(d, vk.VkImageViewCreateInfo(
+            image=image, viewType=vk.VK_IMAGE_VIEW_TYPE_2D, format=fmt,
+            subresourceRange=vk.VkImageSubresourceRange(aspectMask=aspect, baseMipLevel=0, levelCount=1,
+                                                        baseArrayLayer=0, layerCount=1)), None)
+        self.stencil = (image, memory, view, fmt, aspect)
+        cmd = self.dev.command_buffer()
+        try:
+            vk.vkBeginCommandBuffer(cmd, vk.VkCommandBufferBeginInfo(
+                flags=vk.VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT))
+            barrier = vk.VkImageMemoryBarrier(
+                srcAccessMask=0, dstAccessMask=vk.VK_ACCESS_MEMORY_WRITE_BIT | vk.VK_ACCESS_MEMORY_READ_BIT,
+                oldLayout=vk.VK_IMAGE_LAYOUT_UNDEFINED, newLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
+                srcQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED, dstQueueFamilyIndex=vk.VK_QUEUE_FAMILY_IGNORED,
+                image=image, subresourceRange=vk.VkImageSubresourceRange(aspectMask=aspect, baseMipLevel=0,
+                                                                         levelCount=1, baseArrayLayer=0,
+                                                                         layerCount=1))
+            vk.vkCmdPipelineBarrier(cmd, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, vk.VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+                                    0, 0, None, 0, None, 1, [barrier])
+            vk.vkEndCommandBuffer(cmd)
+            self.dev.submit_and_wait(cmd)
+        finally:
+            vk.vkFreeCommandBuffers(d, self.dev.pool, 1, [cmd])
 
     def _owned(self) -> list:
         """Each image this runner owns once (not those it shares with an effect loaded before it; a texture
@@ -383,13 +430,19 @@ class EffectRunner:
         # ReShade; other formats have none and ReShade ignores the flag (the float back buffer: see
         # harness.fx.parse._srgb_write_entries)
         srgb = [p.decl.srgb_write and t.srgb_target_view is not None for t in p.targets]
-        p.render_pass = make_render_pass(d, [vk.VK_FORMAT_R8G8B8A8_SRGB if s else t.fmt.vk_format
-                                             for t, s in zip(p.targets, srgb, strict=True)], p.decl.clear)
         w, h = p.targets[0].width, p.targets[0].height
+        stencil = self.stencil if p.decl.stencil.get("enable") else None
+        if stencil is not None and (w, h) != (self.width, self.height):
+            raise GpuError(f"{p.decl.where}: pass {p.name} uses the stencil buffer but renders at {w}x{h}, not the "
+                           f"back buffer's {self.width}x{self.height}")
+        p.render_pass = make_render_pass(d, [vk.VK_FORMAT_R8G8B8A8_SRGB if s else t.fmt.vk_format
+                                             for t, s in zip(p.targets, srgb, strict=True)], p.decl.clear,
+                                         stencil[3] if stencil else None)
+        views = [t.srgb_target_view if s else t.target_view for t, s in zip(p.targets, srgb, strict=True)]
+        views += [stencil[2]] if stencil else []
         p.framebuffer = vk.vkCreateFramebuffer(d, vk.VkFramebufferCreateInfo(
-            renderPass=p.render_pass, attachmentCount=len(p.targets),
-            pAttachments=[t.srgb_target_view if s else t.target_view for t, s in zip(p.targets, srgb, strict=True)],
-            width=w, height=h, layers=1), None)
+            renderPass=p.render_pass, attachmentCount=len(views), pAttachments=views, width=w, height=h,
+            layers=1), None)
 
     def _create_pipeline(self, p: _Pass, vert, frag) -> None:
         p.pipeline, p.modules = make_pipeline(self.dev.device, p.decl, vert, frag, p.layout, p.render_pass,
@@ -494,6 +547,13 @@ class EffectRunner:
         """One frame from the game's colour: every pass in order, each between two timestamps."""
         vk.vkCmdResetQueryPool(cmd, self.query_pool, 0, 2 * len(self.passes))
         _copy(cmd, self.source, self.color)
+        if self.stencil is not None:
+            image, _, _, _, aspect = self.stencil
+            vk.vkCmdClearDepthStencilImage(cmd, image, vk.VK_IMAGE_LAYOUT_GENERAL,
+                                           vk.VkClearDepthStencilValue(depth=1.0, stencil=0), 1,
+                                           [vk.VkImageSubresourceRange(aspectMask=aspect, baseMipLevel=0, levelCount=1,
+                                                                       baseArrayLayer=0, layerCount=1)])
+            _memory_barrier(cmd)
         for i, p in enumerate(self.passes):
             vk.vkCmdWriteTimestamp(cmd, vk.VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, self.query_pool, 2 * i)
             if p.compute:
@@ -512,6 +572,8 @@ class EffectRunner:
             if p.to_backbuffer:
                 _copy(cmd, self.color, self.backbuffer)
             clear = [_clear_value(x.fmt) for x in p.targets]
+            if p.decl.stencil.get("enable") and self.stencil is not None:
+                clear.append(vk.VkClearValue(depthStencil=vk.VkClearDepthStencilValue(depth=1.0, stencil=0)))
             vk.vkCmdBeginRenderPass(cmd, vk.VkRenderPassBeginInfo(
                 renderPass=p.render_pass, framebuffer=p.framebuffer,
                 renderArea=vk.VkRect2D(offset=vk.VkOffset2D(x=0, y=0),
@@ -644,6 +706,12 @@ class EffectRunner:
             if img.memory is not None:
                 vk.vkFreeMemory(d, img.memory, None)
         self.images = {}
+        if getattr(self, "stencil", None) is not None:
+            image, memory, view, _, _ = self.stencil
+            vk.vkDestroyImageView(d, view, None)
+            vk.vkDestroyImage(d, image, None)
+            vk.vkFreeMemory(d, memory, None)
+            self.stencil = None
         if self._staging is not None:
             vk.vkDestroyBuffer(d, self._staging[0], None)
             vk.vkFreeMemory(d, self._staging[1], None)
@@ -698,10 +766,10 @@ def make_layouts(d, bindings: dict[int, tuple[str, str]], stages: int = _ALL_GRA
     return set_layout, layout
 
 
-def make_render_pass(d, vk_formats: list[int], clear: bool):
-    """One subpass writing every target (cleared first where the pass says ClearRenderTargets). Every
-    structure stays in a local for the whole call: a temporary freed early can make a driver drop a colour
-    export."""
+def make_render_pass(d, vk_formats: list[int], clear: bool, stencil_format: int | None = None):
+    """One subpass writing every target (cleared first where the pass says ClearRenderTargets), and the stencil
+    buffer where the pass tests it (kept from pass to pass). Every structure stays in a local for the whole
+    call: a temporary freed early can make a driver drop a colour export."""
     load = vk.VK_ATTACHMENT_LOAD_OP_CLEAR if clear else vk.VK_ATTACHMENT_LOAD_OP_LOAD
     attachments = [vk.VkAttachmentDescription(
         format=f, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=load,
@@ -710,8 +778,17 @@ def make_render_pass(d, vk_formats: list[int], clear: bool):
         finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL) for f in vk_formats]
     refs = [vk.VkAttachmentReference(attachment=i, layout=vk.VK_IMAGE_LAYOUT_GENERAL)
             for i in range(len(vk_formats))]
+    depth_ref = None
+    if stencil_format is not None:
+        attachments.append(vk.VkAttachmentDescription(
+            format=stencil_format, samples=vk.VK_SAMPLE_COUNT_1_BIT, loadOp=vk.VK_ATTACHMENT_LOAD_OP_LOAD,
+            storeOp=vk.VK_ATTACHMENT_STORE_OP_STORE, stencilLoadOp=vk.VK_ATTACHMENT_LOAD_OP_LOAD,
+            stencilStoreOp=vk.VK_ATTACHMENT_STORE_OP_STORE, initialLayout=vk.VK_IMAGE_LAYOUT_GENERAL,
+            finalLayout=vk.VK_IMAGE_LAYOUT_GENERAL))
+        depth_ref = vk.VkAttachmentReference(attachment=len(vk_formats), layout=vk.VK_IMAGE_LAYOUT_GENERAL)
     subpass = vk.VkSubpassDescription(pipelineBindPoint=vk.VK_PIPELINE_BIND_POINT_GRAPHICS,
-                                      colorAttachmentCount=len(refs), pColorAttachments=refs)
+                                      colorAttachmentCount=len(refs), pColorAttachments=refs,
+                                      pDepthStencilAttachment=depth_ref)
     return vk.vkCreateRenderPass(d, vk.VkRenderPassCreateInfo(
         attachmentCount=len(attachments), pAttachments=attachments, subpassCount=1, pSubpasses=[subpass]), None)
 
@@ -739,6 +816,19 @@ def make_pipeline(d, decl, vert, frag, layout, render_pass, n_targets: int, flag
         polygonMode=vk.VK_POLYGON_MODE_FILL, cullMode=vk.VK_CULL_MODE_NONE,
         frontFace=vk.VK_FRONT_FACE_COUNTER_CLOCKWISE, lineWidth=1.0)
     multisample = vk.VkPipelineMultisampleStateCreateInfo(rasterizationSamples=vk.VK_SAMPLE_COUNT_1_BIT)
+    st = decl.stencil if getattr(decl, "stencil", {}).get("enable") else None
+    depth_stencil = None
+    if st is not None:
+        op = vk.VkStencilOpState(
+            failOp=getattr(vk, "VK_STENCIL_OP_" + st.get("fail", "KEEP")),
+            passOp=getattr(vk, "VK_STENCIL_OP_" + st.get("pass", "KEEP")),
+            depthFailOp=getattr(vk, "VK_STENCIL_OP_" + st.get("depth_fail", "KEEP")),
+            compareOp=getattr(vk, "VK_COMPARE_OP_" + st.get("func", "ALWAYS")),
+            compareMask=st.get("read_mask", 0xFF), writeMask=st.get("write_mask", 0xFF), reference=st.get("ref", 0))
+        depth_stencil = vk.VkPipelineDepthStencilStateCreateInfo(
+            depthTestEnable=vk.VK_FALSE, depthWriteEnable=vk.VK_FALSE, depthCompareOp=vk.VK_COMPARE_OP_ALWAYS,
+            depthBoundsTestEnable=vk.VK_FALSE, stencilTestEnable=vk.VK_TRUE, front=op, back=op,
+            minDepthBounds=0.0, maxDepthBounds=1.0)
     color_blend = vk.VkPipelineColorBlendStateCreateInfo(logicOpEnable=vk.VK_FALSE, attachmentCount=n_targets,
                                                          pAttachments=blends)
     dynamic_states = [vk.VK_DYNAMIC_STATE_VIEWPORT, vk.VK_DYNAMIC_STATE_SCISSOR]
@@ -746,7 +836,8 @@ def make_pipeline(d, decl, vert, frag, layout, render_pass, n_targets: int, flag
     info = vk.VkGraphicsPipelineCreateInfo(
         flags=flags, stageCount=2, pStages=stages, pVertexInputState=vertex_input,
         pInputAssemblyState=assembly, pViewportState=viewport, pRasterizationState=raster,
-        pMultisampleState=multisample, pColorBlendState=color_blend, pDynamicState=dynamic,
+        pMultisampleState=multisample, pDepthStencilState=depth_stencil, pColorBlendState=color_blend,
+        pDynamicState=dynamic,
         layout=layout, renderPass=render_pass, subpass=0)
     return vk.vkCreateGraphicsPipelines(d, None, 1, [info], None)[0], modules
 

@@ -200,3 +200,19 @@ def test_srgb_write_with_blending_into_the_back_buffer_is_a_clear_error(tmp_path
                                    "  SRGBWriteEnable = true; BlendEnable = true; DestBlend = ONE; } }\n")
     with pytest.raises(FxError, match=r"b\.fx:3: pass pass0: SRGBWriteEnable with blending into the back buffer"):
         run_effect(frame, tmp_path / "b.fx", device=gpu, repeat=1, warmup=0)
+
+
+def test_the_stencil_buffer_masks_later_passes(frame, gpu):
+    """One pass marks the left half in the stencil buffer (REPLACE where it does not discard), the next draw only
+    where it EQUALs the mark, the last only where it does NOT; the buffer is cleared at every frame."""
+    for frames in (1, 3):
+        out = run_effect(frame, PROBES / "stencil.fx", device=gpu, frames=frames).outputs["Out"][..., 0]
+        assert np.all(out[:, :16] == 1.0) and np.all(out[:, 16:] == 0.25), frames
+
+
+def test_a_bad_stencil_state_is_a_clear_error(tmp_path, frame, gpu):
+    (tmp_path / "s.fx").write_text('#include "ReShade.fxh"\nfloat4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n'
+                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
+                                   "  StencilEnable = true; StencilPass = SPLAT; } }\n")
+    with pytest.raises(FxError, match=r"s\.fx:4: StencilPass must be one of KEEP, ZERO, REPLACE"):
+        run_effect(frame, tmp_path / "s.fx", device=gpu, repeat=1, warmup=0)
