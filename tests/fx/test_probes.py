@@ -211,7 +211,8 @@ def test_the_stencil_buffer_masks_later_passes(frame, gpu):
 
 
 def test_a_bad_stencil_state_is_a_clear_error(tmp_path, frame, gpu):
-    (tmp_path / "s.fx").write_text('#include "ReShade.fxh"\nfloat4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n'
+    (tmp_path / "s.fx").write_text('#include "ReShade.fxh"\n'
+                                   "float4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n"
                                    "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
                                    "  StencilEnable = true; StencilPass = SPLAT; } }\n")
     with pytest.raises(FxError, match=r"s\.fx:4: StencilPass must be one of KEEP, ZERO, REPLACE"):
