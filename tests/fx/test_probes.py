@@ -124,12 +124,25 @@ def test_techniques_one_by_name_or_all_in_order(frame, gpu):
         run_effect(frame, PROBES / "techniques.fx", technique="Nope", device=gpu, repeat=1, warmup=0)
 
 
-def test_constructs_community_effects_use(frame, gpu):
-    res = run_effect(frame, PROBES / "constructs.fx", device=gpu, repeat=1, warmup=0)
-    out = res.outputs["Out"]
-    assert out.shape[:2] == (8, 16) and res.outputs["Small"].shape[:2] == (4, 4)
-    assert np.allclose(out[..., 0], 0.375) and np.allclose(out[..., 1], 0.5)
-    assert np.array_equal(out[..., 2], out[..., 3]) and out[..., 3].max() > 0  # one depth buffer, not a zero
+def test_a_windows_include_path(frame, gpu):
+    out = run_effect(frame, PROBES / "windows_include.fx", device=gpu, repeat=1, warmup=0).outputs["Out"]
+    assert np.allclose(out[..., 0], 0.375)
+
+
+def test_texture_sizes_from_float_expressions_and_static_consts(frame, gpu):
+    res = run_effect(frame, PROBES / "texture_sizes.fx", device=gpu, repeat=1, warmup=0)
+    assert res.outputs["Out"].shape[:2] == (8, 16) and res.outputs["Small"].shape[:2] == (4, 4)
+    assert np.all(res.outputs["Out"] == 1.0) and np.all(res.outputs["Small"] == 1.0)
+
+
+def test_a_user_overload_of_an_intrinsic(frame, gpu):
+    out = run_effect(frame, PROBES / "overload.fx", device=gpu, repeat=1, warmup=0).outputs["Out"]
+    assert np.allclose(out[..., 0], 0.5)
+
+
+def test_a_second_depth_texture_is_the_depth_buffer(frame, gpu):
+    out = run_effect(frame, PROBES / "second_depth.fx", device=gpu, repeat=1, warmup=0).outputs["Out"]
+    assert np.array_equal(out[..., 0], out[..., 1]) and out[..., 1].max() > 0  # one depth buffer, not a zero
 
 
 def test_the_stringizing_operator_is_a_clear_error(tmp_path):
