@@ -372,6 +372,10 @@ def cmd_calibrate(a) -> int:
     if a.json:
         write_text(a.json, json.dumps(result.json(), indent=2) + "\n")
         print(f"calibrate: wrote {a.json}", file=sys.stderr)
+    if a.plot:
+        from .capture.calibrate import plot
+        plot(result, a.plot)
+        print(f"calibrate: wrote {a.plot}", file=sys.stderr)
     if a.write_capture:
         for folder, frame in zip(a.captures, frames, strict=True):
             changes = write_into_capture(folder, result.frames[frame.name])
@@ -730,6 +734,8 @@ def _add_calibrate(sub) -> None:
                                                  "confidence, interval and evidence")
     c.add_argument("--write-capture", action="store_true",
                    help="fill the known values into each capture.json (unknown ones are left as they are)")
+    c.add_argument("--plot", metavar="FILE.png", help="draw the evidence: the planes and spheres found, depth against "
+                                                      "colour edges, the angle error against the FOV")
     c.set_defaults(func=cmd_calibrate)
 
 

@@ -94,6 +94,7 @@ class Calibration:
     """Per capture: capture.json key ("camera.fov_y_degrees", "reshade_depth.RESHADE_DEPTH_INPUT_IS_REVERSED")
     -> Finding."""
     frames: dict[str, dict[str, Finding]] = field(default_factory=dict)
+    evidence: dict = field(default_factory=dict, repr=False)  # what `plot` draws: the frames' surfaces, the fit
 
     def json(self) -> dict:
         out: dict = {}
@@ -580,6 +581,7 @@ def calibrate(frames: list[Frame], eye_height: float | None = None,
         progress("field of view and far plane")
     _keep_spheres(surf_list, aspect)
     shared, best_fov, g = _shared(per, surf_list, aspect, fov, len(frames))
+    out.evidence = {"per": per, "surfaces": surf_list, "aspect": aspect, "frames": frames}
     if len(frames) > 1:
         _check_agreement(shared, per, aspect, fov, [f.name for f in frames])
         best_fov = best_fov if shared["camera.fov_y_degrees"].value is not None else None
@@ -743,3 +745,69 @@ def write_into_capture(folder, found: dict[str, Finding]) -> list[str]:
     if changes:
         write_text(path, json.dumps(meta, indent=2) + "\n")
     return changes
+
+
+# -------------------------------------------------------------------------------------------------------------
+# The evidence, drawn
+
+def plot(result: Calibration, path) -> None:
+    """One row per frame: the colour; the planes it found (one colour each) and the sphere candidates it kept
+    (white); the colour edges (green) over the depth's edges and creases (magenta) in the orientation found.
+    Below: the angle error against the vertical FOV at the far plane found, with the FOV's interval."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import atomic_write, to_srgb
+    ev = result.evidence
+    per, surfaces, aspect, frames = ev["per"], ev["surfaces"], ev["aspect"], ev["frames"]
+    n = len(frames)
+    fig, axes = plt.subplots(n + 1, 3, figsize=(12, 2.6 * (n + 1)), squeeze=False)
+    rng = np.random.default_rng(1)
+    for i, (frame, (_, r, surf, _w)) in enumerate(zip(frames, per, strict=True)):
+        colour = np.asarray(frame.colour[..., :3], np.float64)
+        if colour.max() > 1.0 + 1e-6:  # HDR (linear) colour: tone mapped for the eye
+            colour = to_srgb(colour / (1.0 + colour))
+        colour = np.clip(colour, 0, 1)
+        axes[i][0].imshow(colour)
+        axes[i][0].set_title(frame.name, fontsize=9)
+        labels = np.zeros(r.shape + (3,))
+        for m in surf.plane_masks:
+            labels[m] = rng.uniform(0.25, 1.0, 3)
+        h, wd = r.shape
+        for x, y, _ in surf.spheres:
+            cols = np.clip(((x + 1) * wd / 2).astype(int), 0, wd - 1)
+            rows = np.clip(((1 - y) * h / 2).astype(int), 0, h - 1)
+            labels[rows, cols] = 1.0
+        axes[i][1].imshow(labels)
+        axes[i][1].set_title(f"{len(surf.plane_masks)} planes, {len(surf.spheres)} spheres", fontsize=9)
+        overlay = np.zeros(r.shape + (3,))
+        overlay[_depth_features(r)] = (0.9, 0.2, 0.9)
+        overlay[_colour_edges(frame.colour)] += (0.0, 0.8, 0.0)
+        axes[i][2].imshow(np.clip(overlay, 0, 1))
+        axes[i][2].set_title("depth edges and creases (magenta), colour edges (green), both (white)", fontsize=9)
+        for a in axes[i]:
+            a.set_xticks([])
+            a.set_yticks([])
+    first = next(iter(result.frames.values()))
+    fov_f, far_f = first["camera.fov_y_degrees"], first[f"reshade_depth.{FAR_KEY}"]
+    g = 0.0 if far_f.value is None or far_f.value >= INFINITE_FAR else 1.0 / far_f.value
+    fl = np.arange(FOV_RANGE[0], FOV_RANGE[1] + 1e-9, 0.5)
+    ax = plt.subplot2grid((n + 1, 3), (n, 0), colspan=3, fig=fig)
+    for a in axes[n]:
+        a.remove()
+    if any(len(s.planes) > 1 or s.spheres for s in surfaces):
+        err = _error(surfaces, fl, np.full(len(fl), g), aspect)
+        ax.plot(fl, err, color="k", lw=1)
+        ax.set_yscale("symlog", linthresh=1.0)
+        if fov_f.interval:
+            ax.axvspan(*fov_f.interval, color="tab:blue", alpha=0.2)
+        if fov_f.value is not None:
+            ax.axvline(fov_f.value, color="tab:blue", lw=1)
+    ax.set_xlabel("vertical FOV (degrees)")
+    ax.set_ylabel("angle error (tolerance units)")
+    ax.set_title(f"FOV {fov_f.value if fov_f.value is not None else 'unknown'}; far plane "
+                 f"{far_f.value if far_f.value is not None else 'unknown'}", fontsize=9)
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=90, format="png"))
+    plt.close(fig)

@@ -200,7 +200,9 @@ def _stripped(tmp_path, name: str):
 def test_cli_writes_the_values_into_a_stripped_capture(tmp_path, capsys):
     dst = _stripped(tmp_path, "demo-room")
     out = tmp_path / "calibration.json"
-    assert main(["calibrate", str(dst), "--eye-height", "1.5", "--json", str(out), "--write-capture"]) == 0
+    assert main(["calibrate", str(dst), "--eye-height", "1.5", "--json", str(out), "--write-capture",
+                 "--plot", str(tmp_path / "evidence.png")]) == 0
+    assert (tmp_path / "evidence.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     printed = capsys.readouterr().out
     assert "camera.fov_y_degrees" in printed and "RESHADE_DEPTH_INPUT_IS_REVERSED" in printed
     result = json.loads(out.read_text())["demo-room"]
