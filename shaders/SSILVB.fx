@@ -326,6 +326,9 @@ texture _SSILVB_TEX(_NormalsTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT;
 #if SSILVB_FEATURES >= 1
 // The frame in linear light, with mips: light for indirect samples and the adaptive ambient source.
 texture _SSILVB_TEX(_RadianceTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; MipLevels = 7; };
+// The directional ambient's sub-region directions against the slice's normal angle: cos (row 0) and sin
+// (row 1) of the 4 quantile angles (SSILVB_CosineAngle in SSILVB/Sampling.fxh).
+texture _SSILVB_TEX(_QuantilesTex) { Width = 64; Height = 2; Format = RGBA32F; };
 #endif
 // Slice pass: indirect light (rgb) and AO (a); directional ambient occlusion ratio; specular; debug.
 texture _SSILVB_TEX(_SlicesTex) < output = _SSILVB_NOISY_RESULTS; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
@@ -354,6 +357,7 @@ sampler sSSILVB_ViewDepthTex { Texture = _SSILVB_TEX(_ViewDepthTex); MagFilter =
 sampler sSSILVB_NormalsTex { Texture = _SSILVB_TEX(_NormalsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_FEATURES >= 1
 sampler sSSILVB_RadianceTex { Texture = _SSILVB_TEX(_RadianceTex); MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
+sampler sSSILVB_QuantilesTex { Texture = _SSILVB_TEX(_QuantilesTex); MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
 #endif
 sampler sSSILVB_SlicesTex { Texture = _SSILVB_TEX(_SlicesTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_SlicesAmbientTex { Texture = _SSILVB_TEX(_SlicesAmbientTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
@@ -395,6 +399,15 @@ float3 SSILVB_FetchNormal(float2 uv) { return tex2Dlod(sSSILVB_NormalsTex, float
 float3 SSILVB_FetchRadiance(float2 uv, float lod) { return tex2Dlod(sSSILVB_RadianceTex, float4(uv, 0.0, lod)).rgb; }
 
 bool SSILVB_AmbientIsConstant() { return SSILVB_AmbientSource == 0; }
+
+// The table's entry i holds normal angle ((i + 0.5) / 64 - 0.5) pi: linear filtering between entries, the
+// edges held beyond the outer half-entries (pi / 128 from +-pi/2).
+void SSILVB_FetchQuantiles(float n, out float4 cosT, out float4 sinT)
+{
+    float u = n * (1.0 / SSILVB_PI) + 0.5;
+    cosT = tex2Dlod(sSSILVB_QuantilesTex, float4(u, 0.25, 0.0, 0.0));
+    sinT = tex2Dlod(sSSILVB_QuantilesTex, float4(u, 0.75, 0.0, 0.0));
+}
 
 // Ambient light arriving from view-space direction w at view position P.
 float3 SSILVB_AmbientRadiance(float3 w, float3 P)
@@ -458,6 +471,17 @@ float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 
 #if SSILVB_FEATURES >= 1
 // Radiance: the frame in linear light (mips are generated after the pass).
+#if SSILVB_FEATURES >= 1
+// The quantile table (SSILVB_FetchQuantiles): 64 x 2 texels, once per frame.
+float4 PS_Quantiles(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    SSILVB_Slice s = SSILVB_SliceOfAngle((vpos.x / float(SSILVB_QUANTILE_TABLE_SIZE) - 0.5) * SSILVB_PI);
+    float4 t = float4(SSILVB_CosineAngle(s, 0.125), SSILVB_CosineAngle(s, 0.375), SSILVB_CosineAngle(s, 0.625),
+                      SSILVB_CosineAngle(s, 0.875));
+    return vpos.y < 1.0 ? cos(t) : sin(t);
+}
+#endif
+
 float4 PS_Radiance(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     return float4(SSILVB_ToLinear(SSILVB_Sanitize(tex2Dlod(sSSILVB_ColorTex, float4(uv, 0.0, 0.0)).rgb)), 1.0);
@@ -721,6 +745,7 @@ technique _SSILVB_TECHNIQUE <
     pass Normals   { VertexShader = SSILVB_VS; PixelShader = PS_Normals;   RenderTarget = _SSILVB_TEX(_NormalsTex); }
 #if SSILVB_FEATURES >= 1
     pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = _SSILVB_TEX(_RadianceTex); }
+    pass Quantiles { VertexShader = SSILVB_VS; PixelShader = PS_Quantiles; RenderTarget = _SSILVB_TEX(_QuantilesTex); }
 #endif
     pass Levels    { VertexShader = SSILVB_VS; PixelShader = PS_Levels;
                      RenderTarget0 = _SSILVB_TEX(_LevelsTex); RenderTarget1 = _SSILVB_TEX(_LevelsCdf0Tex);

@@ -74,6 +74,10 @@ def test_an_unknown_family_is_refused():
 # loop's own VALU count is bounded too.
 RATIOS = {("ao-medium", "gtao-medium"): 1.95, ("medium", "hbil-medium"): 1.45}
 SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 196, "medium": 252}, "vega10": {"ao-medium": 202, "medium": 263}}
+# The slice loop's own body (per slice, outside the march) at default features: the directional ambient's four
+# sub-region directions from the Quantiles table, where 24 cosines of per-slice bisection cost 891 VALU before
+# (measured 459 on navi21, 473 on vega10)
+SLICE_BODY_VALU = {"navi21": {"medium": 470}, "vega10": {"medium": 485}}
 # Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 20 / 10, vega10 5 / 2)
 MIN_WAVES = {"navi21": {"ao-medium": 18, "medium": 10}, "vega10": {"ao-medium": 4, "medium": 2}}
 
@@ -89,6 +93,9 @@ def test_slice_loop_cost_against_the_baselines(family):
     for name, bound in SAMPLE_LOOP_VALU[family].items():
         loop = isa.sample_loop(isa.find_pass(res["configs"][name], "Slices"))
         assert loop["counts"]["valu"] <= bound, (family, name, loop["counts"])
+    for name, bound in SLICE_BODY_VALU[family].items():
+        body = [lp for lp in isa.find_pass(res["configs"][name], "Slices")["loops"] if lp["depth"] == 1]
+        assert body and body[0]["counts"]["valu"] <= bound, (family, name, body)
     for name, bound in MIN_WAVES[family].items():
         assert isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] >= bound, (family, name)
     for name, passes in res["configs"].items():

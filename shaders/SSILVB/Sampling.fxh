@@ -190,18 +190,43 @@ float SSILVB_CosineCDF(SSILVB_Slice s, float t)
     return saturate((t <= 0.0 ? s.below - SSILVB_Arc(s, t) : s.below + SSILVB_Arc(s, t)) / max(s.mass, 1e-6));
 }
 
-// Slice angle at cosine-distribution coordinate u (inverse of SSILVB_CosineCDF), by bisection: used once
-// per slice and sub-region to find the sub-region's centre direction. Six steps leave pi / 64 of error,
-// plenty for an ambient lookup direction.
+// Slice angle at cosine-distribution coordinate u (inverse of SSILVB_CosineCDF), by bisection. The
+// distribution depends on the slice's normal angle n alone, so the quantiles the directional ambient needs are
+// a table of n (SSILVB_QUANTILE_TABLE_SIZE entries, the Quantiles pass), made once per frame with 20 steps
+// (pi / 2^20 of error) instead of 6 steps per slice and sub-region (24 cosines per slice).
 float SSILVB_CosineAngle(SSILVB_Slice s, float u)
 {
     float lo = s.n - SSILVB_HALF_PI, hi = s.n + SSILVB_HALF_PI;
-    [unroll] for (int i = 0; i < 6; i++)
+    [loop] for (int i = 0; i < 20; i++)
     {
         float mid = 0.5 * (lo + hi);
         if (SSILVB_CosineCDF(s, mid) < u) lo = mid; else hi = mid;
     }
     return 0.5 * (lo + hi);
+}
+
+// The table's entries: normal angles from -pi/2 to pi/2 at texel centres, (i + 0.5) / size of the way.
+static const int SSILVB_QUANTILE_TABLE_SIZE = 64;
+
+// A slice with only what its cosine-weighted measure needs (the table's entries): normal angle n.
+SSILVB_Slice SSILVB_SliceOfAngle(float n)
+{
+    SSILVB_Slice s;
+    s.dirUV = 0.0;
+    s.ortho = 0.0;
+    s.projLen = 1.0;
+    s.invProjLen = 1.0;
+    s.n = n;
+    s.cosN = cos(n);
+    s.sinN = sin(n);
+    s.mass = s.cosN + s.n * s.sinN;
+    s.invMass = 1.0 / max(s.mass, 1e-6);
+    s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
+    s.kBelow = s.below * s.invMass;
+    s.kCos = 0.5 * s.cosN * s.invMass;
+    s.kSin = 0.5 * s.sinN * s.invMass;
+    s.kN = s.n * s.kSin;
+    return s;
 }
 
 // Samples further than 2^SSILVB_DEPTH_MIP_OFFSET pixels read coarser depth mips (XeGTAO uses 3.3).

@@ -15,6 +15,8 @@
 //   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 1
 //   float3 SSILVB_AmbientRadiance(float3 w, float3 P);      // only with SSILVB_FEATURES >= 1
 //   bool   SSILVB_AmbientIsConstant();                      // the same from every direction (a uniform test)
+//   void   SSILVB_FetchQuantiles(float n, out float4 cosT, out float4 sinT); // the 4 sub-regions' centre
+//          directions of a slice with normal angle n, as cos and sin of their angles (SSILVB_CosineAngle's table)
 //
 // Slices are weighted by |projected normal| * M (their share of the cosine-weighted hemisphere), so that
 // AO = 1 under open sky and a fully lit hemisphere of radiance L gives indirect light L (normalised
@@ -216,10 +218,11 @@ void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px,
         return;
     }
 #endif
+    float4 cosT, sinT;
+    SSILVB_FetchQuantiles(s.n, cosT, sinT);
     [unroll] for (int k = 0; k < 4; k++)
     {
-        float tk = SSILVB_CosineAngle(s, (float(k) + 0.5) * 0.25);
-        float3 wk = cos(tk) * px.V + sin(tk) * s.ortho;
+        float3 wk = cosT[k] * px.V + sinT[k] * s.ortho;
         float3 Lk = SSILVB_AmbientRadiance(wk, px.P);
         float unset = SSILVB_VisibilityUnset(vis, s, k);
         amb += unset * Lk * 0.25;
