@@ -95,7 +95,7 @@ def test_slice_loop_cost_against_the_baselines(family):
         assert loop["counts"]["valu"] <= bound, (family, name, loop["counts"])
     for name, bound in SLICE_BODY_VALU[family].items():
         body = [lp for lp in isa.find_pass(res["configs"][name], "Slices")["loops"] if lp["depth"] == 1]
-        assert body and body[0]["counts"]["valu"] <= bound, (family, name, body)
+        assert body and body[0]["own"]["valu"] <= bound, (family, name, body[0]["own"] if body else None)
     for name, bound in MIN_WAVES[family].items():
         assert isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] >= bound, (family, name)
     for name, passes in res["configs"].items():
