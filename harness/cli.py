@@ -394,10 +394,12 @@ def cmd_preset_create(a) -> int:
 
 
 def cmd_preset_merge(a) -> int:
-    from .preset import read_preset
+    from .preset import merge_fragment, read_preset
     fragment = read_preset(a.fragment)
     user = read_preset(a.preset)
-    report = merge_fragment_checked(fragment, user, a.position)
+    if not fragment.sections.get("SSILVB.fx"):
+        raise HarnessError(f"{fragment.path}: no [SSILVB.fx] section: not an SSILVB preset fragment")
+    report = merge_fragment(user, fragment, "SSILVB.fx", a.position)
     target = user.write(a.out or a.preset)
     for change in report.changes or ["nothing to change: the preset already holds the fragment's settings"]:
         print(f"preset merge: {change}")
@@ -408,13 +410,6 @@ def cmd_preset_merge(a) -> int:
               f"depth effect) and were not written: {join_definitions(report.depth)} (`ssilvb preset depth "
               f"--reshade-ini ReShade.ini --from {a.fragment} --write`)", file=sys.stderr)
     return 0
-
-
-def merge_fragment_checked(fragment, user, position):
-    from .preset import merge_fragment
-    if not fragment.sections.get("SSILVB.fx"):
-        raise HarnessError(f"{fragment.path}: no [SSILVB.fx] section: not an SSILVB preset fragment")
-    return merge_fragment(user, fragment, "SSILVB.fx", position)
 
 
 def cmd_preset_depth(a) -> int:

@@ -22,6 +22,7 @@ from pathlib import Path
 
 from .capture import load_capture
 from .capture.calibrate import FAR_KEY, calibrate, load_frame
+from .capture.format import macro_text
 from .errors import HarnessError
 from .io import write_text
 from .preset import RESHADE_INI_SECTION, join_definitions
@@ -52,10 +53,10 @@ def create(out: Path, captures: list[str], budget_ms: float, eye_height: float |
     try:
         cfg, summary = tune(caps, budget_ms, tmp / "SSILVB.ini", repeat=repeat, device=device,
                             progress=progress, budget_model=budget_model)
-        depth = join_definitions({k: _macro(v) for k, v in settings["reshade_depth"].items()})
+        depth = join_definitions({k: macro_text(v) for k, v in settings["reshade_depth"].items()})
         write_text(tmp / "depth-settings.ini", f"[{RESHADE_INI_SECTION}]\nPreprocessorDefinitions={depth}\n")
         write_text(tmp / "calibration.json", json.dumps(result.json(), indent=2) + "\n")
-        write_text(tmp / "README.md", _readme(out, captures, settings, result, cfg, summary, budget_ms,
+        write_text(tmp / "README.md", _readme(out, captures, depth, result, cfg, summary, budget_ms,
                                               budget_model, eye_height, known_distance, fov))
         if out.exists():
             shutil.rmtree(out)
@@ -64,10 +65,6 @@ def create(out: Path, captures: list[str], budget_ms: float, eye_height: float |
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return out
-
-
-def _macro(v) -> str:
-    return str(v) if isinstance(v, int) else repr(float(v))
 
 
 def _agreed(result, names: list[str]) -> dict:
@@ -97,7 +94,7 @@ def _agreed(result, names: list[str]) -> dict:
     return out
 
 
-def _readme(out, captures, settings, result, cfg, summary, budget_ms, budget_model, eye_height, known, fov):
+def _readme(out, captures, depth, result, cfg, summary, budget_ms, budget_model, eye_height, known, fov):
     name = Path(out).name
     args = " ".join(str(c) for c in captures)
     given = (f" --eye-height {eye_height:g}" if eye_height else "")
@@ -109,7 +106,6 @@ def _readme(out, captures, settings, result, cfg, summary, budget_ms, budget_mod
                      for k, f in first.items())
     times = "\n".join(f"| `{s['config'].name}` | {s['ms']:.2f} | "
                       f"{'-' if s['error'] is None else format(s['error'], '.4f')} |" for s in summary)
-    depth = join_definitions({k: _macro(v) for k, v in settings["reshade_depth"].items()})
     return f"""# {name}: SSILVB settings for one game
 
 Made from {len(captures)} frame{'s' if len(captures) > 1 else ''} of the game by

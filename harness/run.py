@@ -292,6 +292,12 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
     compiled = compile_effect(effect_path, capture.width, capture.height, defs, technique, include_dirs)
     values = resolve_uniforms(compiled.effect, capture, preset_values, uniforms or {}, uniform_sources)
     clock = Clock(compiled.effect, capture.width, capture.height, frame_ms)
+    fed: dict = {}  # the source values of the latest frame
+
+    def next_frame(n: int) -> None:
+        fed.update(clock.values(n))
+        runner.set_uniforms(fed)
+
     uniform_sources.update({n: f"runtime ({u.source})" for n, u in compiled.effect.uniforms.items() if u.source})
     if frames is not None:
         if frames < 1:
@@ -318,8 +324,8 @@ def run_effect(capture: Capture, effect_path: str | Path = DEFAULT_EFFECT, prese
             harness_ms["upload"] = (time.perf_counter() - t0) * 1e3
             t0 = time.perf_counter()
             timings = runner.execute(repeat=repeat, warmup=warmup,
-                                     before=lambda n: runner.set_uniforms(clock.values(n)))
-            values.update(clock.values(warmup + repeat - 1))  # what the last frame, the one read, was fed
+                                     before=next_frame)
+            values.update(fed)  # what the last frame, the one read, was fed (a second draw would advance random)
             harness_ms["execute_wall"] = (time.perf_counter() - t0) * 1e3
             outputs = {}
             t0 = time.perf_counter()

@@ -188,7 +188,8 @@ def fx_config(spec: str) -> Config:
             raise HarnessError(f"bench configuration {spec!r}: expected #result=Texture.channels (channels of "
                                f"rgba or xyzw), found {m!r}")
         outputs[result] = (tex, [_CHANNELS[c] for c in chans.lower()], invert)
-    eff = fx.load_effect(path, fx.reshade_macros(64, 64), [RESHADE_HEADERS])
+    path = path.resolve()
+    eff = _effect(path)  # parsed once: Config.technique reads the same
     tech = eff.technique(technique or None)
     for result, (tex, _, _) in outputs.items():
         if tex not in eff.textures:
@@ -198,7 +199,7 @@ def fx_config(spec: str) -> Config:
         if u not in eff.uniforms:
             raise HarnessError(f"bench configuration {spec!r}: {path.name} declares no uniform {u!r}")
     name = path.stem + (f"@{technique}" if technique else "") + (f"?{query}" if query else "")
-    return Config(name, path.resolve(), {}, uniforms, None, f"{path.name}, technique {tech.name}",
+    return Config(name, path, {}, uniforms, None, f"{path.name}, technique {tech.name}",
                   tech.name if technique else None, outputs)
 
 

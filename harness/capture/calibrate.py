@@ -288,10 +288,11 @@ def _plane_masks(raw: np.ndarray, w: np.ndarray) -> tuple[list, np.ndarray, np.n
     return masks, flat, valid
 
 
-def _surfaces(raw: np.ndarray, w: np.ndarray) -> _Surfaces:
+def _surfaces(raw: np.ndarray, w: np.ndarray, planes=None) -> _Surfaces:
+    """`planes`: _plane_masks(raw, w) when the caller has it already."""
     h, wd = w.shape
     x, y = _ndc(h, wd)
-    masks, flat, valid = _plane_masks(raw, w)
+    masks, flat, valid = planes if planes is not None else _plane_masks(raw, w)
     coefs = np.array([_fit_plane(w, x, y, m)[0] for m in masks]).reshape(-1, 3)
     # Smooth curved regions: no jump of 2 % in z to any neighbour, not flat, eroded off their borders.
     lw = np.log(np.maximum(w, 1e-12))
@@ -458,7 +459,8 @@ def _frame_flags(frame: Frame) -> tuple[dict[str, Finding], np.ndarray, _Surface
     # Logarithmic: the affine fit of inverse depth over the planes, under both decodings, against what float32
     # rounding of the raw values alone leaves (a step's variance is ulp^2 / 12).
     w_lin = inverse_depth(r, rev, False)
-    masks, _, _ = _plane_masks(r, w_lin)
+    lin_planes = _plane_masks(r, w_lin)
+    masks = lin_planes[0]
     h, wd = r.shape
     x, y = _ndc(h, wd)
     w_log = inverse_depth(r, rev, True)
@@ -487,7 +489,7 @@ def _frame_flags(frame: Frame) -> tuple[dict[str, Finding], np.ndarray, _Surface
                              f"inverse depth is affine on {len(masks)} planes {1 / ratio:.3g}x more closely "
                              f"{'with' if log else 'without'} the logarithmic decoding")
     w = w_log if found[key].value else w_lin
-    return found, r, _surfaces(r, w), w
+    return found, r, _surfaces(r, w, None if found[key].value else lin_planes), w
 
 
 def _shared(per, surf_list, aspect, fov, n_frames):
@@ -811,3 +813,91 @@ def plot(result: Calibration, path) -> None:
     fig.tight_layout()
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=90, format="png"))
     plt.close(fig)
+
+
+# -------------------------------------------------------------------------------------------------------------
+# The figures README quotes: `python -m harness.capture.calibrate [CAPTURES_DIR]`
+
+CONVENTIONS_TRIED = ("standard", "reversed", "reversed-infinite", "logarithmic", "upside-down", "mirrored")
+
+
+def reencode(z: np.ndarray, near: float, far: float, convention: str) -> tuple[np.ndarray, dict]:
+    """View depth as a game of another convention would store it (synth's encoder; mirrored: reversed depth
+    flipped left to right)."""
+    from .synth import encode_depth
+    if convention == "mirrored":
+        raw, settings = encode_depth(z, near, far, "reversed")
+        settings[FLAG_KEYS["mirrored"]] = 1
+        return raw[:, ::-1].copy(), settings
+    return encode_depth(z, near, far, convention)
+
+
+def measure_bundled(root) -> dict:
+    """Every capture under `root` in its own convention and in each of CONVENTIONS_TRIED, its settings ignored,
+    with the true eye height (the floor of its scene description); and each once more with the true near plane."""
+    import json
+    import time
+    from pathlib import Path
+
+    from .format import find_captures, load_capture
+    root = Path(root)
+    st = {"frames": 0, "flags": 0, "exact": 0, "immaterial": 0, "unknown": 0, "wrong": 0, "fov": 0, "fov_err": 0.0,
+          "fov_captures": 0, "far": 0, "far_err": 0.0, "near": 0, "near_err": 0.0, "fov_with_near": 0,
+          "fov_with_near_err": 0.0, "captures": 0, "seconds": []}
+    for folder in find_captures(root):
+        cap = load_capture(folder)
+        scene = json.loads((root / "scenes" / f"{cap.name}.json").read_text())
+        floors = [o for o in scene["objects"] if o["type"] == "plane" and o["normal"] == [0, 1, 0]]
+        eye = -floors[0]["offset"] if floors else None
+        near, far, fov = cap.camera["near"], cap.camera["far"], cap.camera["fov_y_degrees"]
+        z = view_depth(cap.depth, cap.reshade_depth, near)
+        st["captures"] += 1
+        for conv in ("own", *CONVENTIONS_TRIED):
+            raw, truth = (cap.depth, cap.reshade_depth) if conv == "own" else reencode(z, near, far, conv)
+            t0 = time.perf_counter()
+            found = calibrate([Frame(cap.name, raw, cap.colour)], eye_height=eye).frames[cap.name]
+            st["seconds"].append(time.perf_counter() - t0)
+            st["frames"] += 1
+            flags = {}
+            for k in FLAG_KEYS.values():
+                f, want = found[f"reshade_depth.{k}"], truth.get(k, 1 if k == FLAG_KEYS["reversed"] else 0)
+                st["flags"] += 1
+                key = ("unknown" if f.value is None else "immaterial" if f.immaterial else
+                       "exact" if f.value == want else "wrong")
+                st[key] += 1
+                flags[k] = f.value
+            fv = found["camera.fov_y_degrees"].value
+            if fv is not None:
+                st["fov"] += 1
+                st["fov_err"] = max(st["fov_err"], abs(fv - fov))
+                st["fov_captures"] += conv == "own"
+            fp = found[f"reshade_depth.{FAR_KEY}"].value
+            if fp is not None:
+                mine, theirs = view_depth(raw, {**flags, FAR_KEY: fp}, near), view_depth(raw, truth, near)
+                m = np.isfinite(mine) & np.isfinite(theirs)
+                st["far"] += 1
+                st["far_err"] = max(st["far_err"], float(np.percentile(np.abs(mine[m] / theirs[m] - 1), 99)))
+            nv = found["camera.near"].value
+            if nv is not None:
+                st["near"] += 1
+                st["near_err"] = max(st["near_err"], abs(nv / near - 1))
+        with_near = calibrate([Frame(cap.name, cap.depth, cap.colour)], eye_height=eye, near=near).frames[cap.name]
+        fv = with_near["camera.fov_y_degrees"].value
+        if fv is not None:
+            st["fov_with_near"] += 1
+            st["fov_with_near_err"] = max(st["fov_with_near_err"], abs(fv - fov))
+    return st
+
+
+if __name__ == "__main__":
+    import sys
+    s = measure_bundled(sys.argv[1] if len(sys.argv) > 1 else "captures")
+    print(f"{s['frames']} frames of {s['captures']} captures, {float(np.median(s['seconds'])):.2f} s per frame "
+          f"(median)")
+    print(f"depth flags: {s['flags']}: {s['exact']} exact, {s['immaterial']} immaterial, {s['unknown']} unknown, "
+          f"{s['wrong']} wrong")
+    print(f"FOV: {s['fov']} frames ({s['fov_captures']} captures), at most {s['fov_err']:.3g} degrees off")
+    print(f"far plane: {s['far']} frames, view depth within {100 * s['far_err']:.2g} % (99th percentile)")
+    print(f"near plane from the eye height: {s['near']} frames, within {100 * s['near_err']:.2g} %")
+    print(f"FOV with the true near plane too: {s['fov_with_near']} of {s['captures']} captures, at most "
+          f"{s['fov_with_near_err']:.3g} degrees off")

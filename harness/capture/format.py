@@ -74,7 +74,7 @@ class Capture:
 
     def definitions(self) -> dict[str, str]:
         """The capture's ReShade depth settings as preprocessor definitions."""
-        return {k: _macro(v) for k, v in self.reshade_depth.items()}
+        return {k: macro_text(v) for k, v in self.reshade_depth.items()}
 
     def values(self) -> dict:
         """Metadata an effect may bind uniforms to with `capture = "<key>"`: the camera keys, `fov_input` 0
@@ -86,7 +86,8 @@ class Capture:
         return out
 
 
-def _macro(v) -> str:
+def macro_text(v) -> str:
+    """A capture setting as the preprocessor definition ReShade would get: 1, 2, 1000.0."""
     if isinstance(v, bool):
         return str(int(v))
     if isinstance(v, int):

@@ -16,7 +16,7 @@ first only.
 from __future__ import annotations
 
 from ..errors import FxError
-from .parse import Tok, tokenize
+from .parse import _apply, tokenize
 from .preprocess import Preprocessed
 
 SEP = "__"
@@ -29,15 +29,18 @@ def flatten(pre: Preprocessed) -> Preprocessed:
     blocks = _blocks(pre, toks)             # namespace path -> list of (open index, close index)
     declared = _declared(toks, blocks)      # namespace path -> names declared at its top level
     edits: list[tuple[int, int, str]] = []
+    blanked: set[int] = set()               # the tokens of `namespace N {` and its `}`: never renamed
     for opens in blocks.values():
         for kw, brace, close in opens:
             edits.append((toks[kw].start, toks[brace].end, ""))
             edits.append((toks[close].start, toks[close].end, ""))
+            blanked.update(range(kw, brace + 1))
+            blanked.add(close)
     enclosing = _enclosing(toks, blocks)    # token index -> innermost namespace path (tuple)
     i = 0
     while i < len(toks):
         t = toks[i]
-        if t.kind != "id":
+        if t.kind != "id" or i in blanked:
             i += 1
             continue
         prev = toks[i - 1].text if i else ""
@@ -113,20 +116,16 @@ def _blocks(pre, toks) -> dict[tuple, list]:
             if depth_at and depth == depth_at[-1]:
                 depth_at.pop()
                 opened = stack[-1]
-                n_names = sum(1 for s in stack if s[1] == opened[1])
                 path = tuple(s[0] for s in stack)
-                for _ in range(n_names):
-                    out.setdefault(path, []).append((opened[1], opened[2], i))
-                    path = path[:-1]
+                # `namespace A::B {` opens A and B at once: its span is B's; A is a path without one
+                out.setdefault(path, []).append((opened[1], opened[2], i))
+                while stack and stack[-1][1] == opened[1]:
+                    out.setdefault(tuple(s[0] for s in stack), [])
                     stack.pop()
         i += 1
     if stack:
         raise FxError(f"namespace {stack[-1][0]} is not closed", pre.where(toks[stack[-1][1]].line))
-    # A namespace A::B { records the edit once, under its innermost path.
-    seen, dedup = set(), {}
-    for path, opens in out.items():
-        dedup[path] = [o for o in opens if (o[0], o[2]) not in seen and not seen.add((o[0], o[2]))]
-    return dedup
+    return out
 
 
 def _enclosing(toks, blocks) -> dict[int, tuple]:
@@ -190,18 +189,3 @@ def _statement_end(toks, i: int, close: int) -> int:
             return j
         j += 1
     return j
-
-
-def _apply(text: str, edits: list[tuple[int, int, str]]) -> str:
-    out, pos = [], 0
-    for start, end, rep in sorted(edits):
-        if start < pos:
-            continue
-        out.append(text[pos:start])
-        out.append(rep + "\n" * text.count("\n", start, end))
-        pos = end
-    out.append(text[pos:])
-    return "".join(out)
-
-
-__all__ = ["Tok", "flatten"]

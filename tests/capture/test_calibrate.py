@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from harness.capture import load_capture, synth
-from harness.capture.calibrate import FAR_KEY, FLAG_KEYS, Frame, calibrate, view_depth
+from harness.capture.calibrate import CONVENTIONS_TRIED, FAR_KEY, FLAG_KEYS, Frame, calibrate, reencode, view_depth
 from harness.capture.scene import Plane
 from harness.cli import main
 
@@ -21,7 +21,7 @@ REPO = Path(__file__).resolve().parents[2]
 CAPTURES = sorted(p.parent.name for p in (REPO / "captures").glob("*/capture.json"))
 # Each capture is tried in its own convention and in one other, taken in turn, so every convention meets
 # every kind of scene without 7 x 26 runs.
-OTHER = ["standard", "reversed", "reversed-infinite", "logarithmic", "upside-down", "mirrored"]
+OTHER = list(CONVENTIONS_TRIED)
 
 
 def _scene(name: str) -> dict:
@@ -48,14 +48,6 @@ def _sphere_pixels(scene: dict, height: int) -> float:
                 if o["type"] == "sphere"], default=0.0)
 
 
-def _encode(z, near, far, convention):
-    if convention == "mirrored":
-        raw, settings = synth.encode_depth(z, near, far, "reversed")
-        settings[FLAG_KEYS["mirrored"]] = 1
-        return raw[:, ::-1].copy(), settings
-    return synth.encode_depth(z, near, far, convention)
-
-
 def _cases():
     for i, name in enumerate(CAPTURES):
         yield name, "own"
@@ -70,7 +62,7 @@ def test_recovers_a_bundled_capture_from_its_frame_alone(name, convention):
     if convention == "own":
         raw, truth = cap.depth, dict(cap.reshade_depth)
     else:
-        raw, truth = _encode(z_true, near, far, convention)
+        raw, truth = reencode(z_true, near, far, convention)
     scene = _scene(name)
     found = calibrate([Frame(name, raw, cap.colour)], eye_height=_eye_height(scene)).frames[name]
 
@@ -183,7 +175,7 @@ def test_view_depth_inverts_every_convention():
     """calibrate's decoding is ReShade's linearisation: it returns the view depth the synthetic encoder wrote."""
     z = np.linspace(0.2, 90.0, 64 * 64).reshape(64, 64)
     for convention in ["standard", "reversed", "logarithmic", "upside-down", "mirrored"]:
-        raw, settings = _encode(z, 0.1, 100.0, convention)
+        raw, settings = reencode(z, 0.1, 100.0, convention)
         np.testing.assert_allclose(view_depth(raw, settings, 0.1), z, rtol=2e-4)
 
 

@@ -99,6 +99,7 @@ def test_uniform_sources_advance_frame_by_frame(frame, gpu):
     assert np.isclose(v[1, 1], 4 * 0.01 * 6.0) and v[1, 2] == 1.0 and v[1, 3] == 1.0
     assert np.allclose(v[2], [0.0, 16.0, 9.0, 2000.0]) and acc == 5.0
     assert res.sources["uniforms"]["FrameCount"] == "runtime (framecount)" and res.uniforms["FrameCount"] == [4]
+    assert res.uniforms["Random"] == [int(v[1, 0])]  # the value recorded is the one the last frame was fed
     again = run_effect(frame, PROBES / "sources.fx", device=gpu, frames=5, frame_ms=10.0)
     assert np.array_equal(again.outputs["Values"], res.outputs["Values"])  # seeded: the same on every run
 
@@ -206,13 +207,19 @@ def test_srgb_texture_and_srgb_write(frame, gpu):
     assert np.allclose(res.outputs["final"][..., :3], hdr.colour, atol=1e-2)
 
 
+def _one_pass(path, states: str):
+    """An effect of one back-buffer pass with these extra states, on line 4 (its pass starts on line 3)."""
+    path.write_text('#include "ReShade.fxh"\n'
+                    "float4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n"
+                    "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
+                    f"  {states} }} }}\n")
+    return path
+
+
 def test_srgb_write_with_blending_into_the_back_buffer_is_a_clear_error(tmp_path, frame, gpu):
-    (tmp_path / "b.fx").write_text('#include "ReShade.fxh"\n'
-                                   "float4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n"
-                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
-                                   "  SRGBWriteEnable = true; BlendEnable = true; DestBlend = ONE; } }\n")
+    effect = _one_pass(tmp_path / "b.fx", "SRGBWriteEnable = true; BlendEnable = true; DestBlend = ONE;")
     with pytest.raises(FxError, match=r"b\.fx:3: pass pass0: SRGBWriteEnable with blending into the back buffer"):
-        run_effect(frame, tmp_path / "b.fx", device=gpu, repeat=1, warmup=0)
+        run_effect(frame, effect, device=gpu, repeat=1, warmup=0)
 
 
 def test_the_stencil_buffer_masks_later_passes(frame, gpu):
@@ -224,9 +231,17 @@ def test_the_stencil_buffer_masks_later_passes(frame, gpu):
 
 
 def test_a_bad_stencil_state_is_a_clear_error(tmp_path, frame, gpu):
-    (tmp_path / "s.fx").write_text('#include "ReShade.fxh"\n'
-                                   "float4 PS(float4 p : SV_Position) : SV_Target { return 1; }\n"
-                                   "technique T { pass { VertexShader = PostProcessVS; PixelShader = PS;\n"
-                                   "  StencilEnable = true; StencilPass = SPLAT; } }\n")
+    effect = _one_pass(tmp_path / "s.fx", "StencilEnable = true; StencilPass = SPLAT;")
     with pytest.raises(FxError, match=r"s\.fx:4: StencilPass must be one of KEEP, ZERO, REPLACE"):
-        run_effect(frame, tmp_path / "s.fx", device=gpu, repeat=1, warmup=0)
+        run_effect(frame, effect, device=gpu, repeat=1, warmup=0)
+
+
+def test_a_namespace_opened_with_a_qualified_name():
+    """`namespace A::B { ... }` is A { B { ... } }: its names are A::B's, reached from A as B::X or A::B::X."""
+    from harness.fx.namespaces import flatten
+    from harness.fx.preprocess import Preprocessed
+    text = ("namespace A::B { static const float X = 0.5; float F() { return X; } }\n"
+            "namespace A { static const float Y = B::X + A::B::F(); }\n")
+    out = flatten(Preprocessed(text, [("t.fx", 1), ("t.fx", 2), ("t.fx", 3)])).text
+    assert "float A__B__X = 0.5" in out and "return A__B__X" in out
+    assert "float A__Y = A__B__X + A__B__F()" in out and "namespace" not in out
