@@ -399,6 +399,7 @@ float3 SSILVB_FetchNormal(float2 uv) { return tex2Dlod(sSSILVB_NormalsTex, float
 float3 SSILVB_FetchRadiance(float2 uv, float lod) { return tex2Dlod(sSSILVB_RadianceTex, float4(uv, 0.0, lod)).rgb; }
 
 bool SSILVB_AmbientIsConstant() { return SSILVB_AmbientSource == 0; }
+float3 SSILVB_AmbientConstant() { return SSILVB_SkyColor; }
 
 // The table's entry i holds normal angle ((i + 0.5) / 64 - 0.5) pi: linear filtering between entries, the
 // edges held beyond the outer half-entries (pi / 128 from +-pi/2).
@@ -409,21 +410,46 @@ void SSILVB_FetchQuantiles(float n, out float4 cosT, out float4 sinT)
     sinT = tex2Dlod(sSSILVB_QuantilesTex, float4(u, 0.75, 0.0, 0.0));
 }
 
-// Ambient light arriving from view-space direction w at view position P.
-float3 SSILVB_AmbientRadiance(float3 w, float3 P)
+// Ambient light of one slice's directions w = cos t V + sin t ortho (the sub-regions' centre directions,
+// SSILVB_SliceAmbient): what their lookups share, once per slice. The frame-colour lookup reads the blurred frame
+// where the point one radius away along w lands on screen, q = P + radius w, at uv = 0.5 + (0.5, -0.5) q.xy /
+// (q.z tanHalfFov): in coordinates scaled by (0.5 / tanHalfFov.x, -0.5 / tanHalfFov.y, 1), uv = 0.5 + q.xy / q.z,
+// and q = p + cos t v + sin t o. (Looked up from w alone, each direction cost 41 VALU on RDNA2, and the FOV's
+// tangents 35 more whenever they were not passed in.)
+struct SSILVB_AmbientSlice
 {
-    if (SSILVB_AmbientSource == 0)
-        return SSILVB_SkyColor;
-    float3 gradient = lerp(SSILVB_GroundColor, SSILVB_SkyColor, saturate(w.y * 0.5 + 0.5));
-    if (SSILVB_AmbientSource == 1)
-        return gradient;
-    // Frame colour: the blurred frame where a point one radius away in direction w lands on screen.
-    float3 q = P + w * SSILVB_Radius;
-    if (q.z < 0.05 * P.z)
-        return gradient; // towards the camera, behind it: nothing on screen says what is there
-    float2 tanHalfFov = SSILVB_CameraTanHalfFov();
-    float2 ndc = q.xy / (q.z * tanHalfFov);
-    return SSILVB_FetchRadiance(saturate(float2(ndc.x, -ndc.y) * 0.5 + 0.5), 5.0);
+    float3 p;     // P, scaled
+    float3 v;     // radius V, scaled
+    float3 o;     // radius ortho, scaled
+    float2 y;     // half the y of V and of ortho: the sky gradient's blend is 0.5 + w.y / 2
+    float zMin;   // nearer than this, q is towards the camera or behind it: nothing on screen says what is there
+};
+
+SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float3 V, float3 ortho, float2 tanHalfFov)
+{
+    SSILVB_AmbientSlice a;
+    float3 scale = float3(0.5 / tanHalfFov.x, -0.5 / tanHalfFov.y, 1.0);
+    a.p = P * scale;
+    a.v = (SSILVB_Radius * V) * scale;
+    a.o = (SSILVB_Radius * ortho) * scale;
+    a.y = 0.5 * float2(V.y, ortho.y);
+    a.zMin = 0.05 * P.z;
+    return a;
+}
+
+// Ambient light arriving along w = cosT V + sinT ortho of the slice `a` was begun for. (Written with one select
+// of the sky gradient's blend and one of the frame's colour, not a return per source: the source is a uniform,
+// and the compiler predicates these small branches, a select per channel and return.)
+float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT)
+{
+    // The constant sky is the gradient's top (lerp(ground, sky, 1) = sky to a rounding; where the slice pass
+    // knows the ambient light is constant it reads SSILVB_AmbientConstant instead).
+    float blend = SSILVB_AmbientSource == 0 ? 1.0 : saturate(cosT * a.y.x + (sinT * a.y.y + 0.5));
+    float3 gradient = lerp(SSILVB_GroundColor, SSILVB_SkyColor, blend);
+    float3 q = a.p + cosT * a.v + sinT * a.o;
+    [branch] if (SSILVB_AmbientSource == 2 && q.z >= a.zMin)
+        return SSILVB_FetchRadiance(saturate(q.xy / q.z + 0.5), 5.0);
+    return gradient;
 }
 #endif
 

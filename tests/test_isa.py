@@ -63,23 +63,21 @@ def test_an_unknown_family_is_refused():
         isa.measure([], "navi99")
 
 
-# What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The bounds are the figures
-# measured at the commit that made the loop leaner (sector coordinates from one fitted term in the angle, one power law
-# per step, integer mip sizes, no per-sample division in the connection test; then far samples' depth read at
-# full resolution at their coarse texel's centre, 8 VALU more for both bitmask and GTAO; then the sample at the
-# screen's edge, computed in the branch that takes it: 29 more static VALU, which run only where a side leaves the
-# screen, and no more registers), with a little margin for
-# another Mesa's scheduling; tighten them as the loop gets leaner. The issue's targets are lower still
-# (AO <= 1.4 x GTAO, default <= 1.3 x HBIL). Ratios alone would reward making GTAO slower, so the sample
-# loop's own VALU count is bounded too.
-RATIOS = {("ao-medium", "gtao-medium"): 1.95, ("medium", "hbil-medium"): 1.45}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 196, "medium": 252}, "vega10": {"ao-medium": 202, "medium": 263}}
-# The slice loop's own body (per slice, outside the march) at default features: the directional ambient's four
-# sub-region directions from the Quantiles table, where 24 cosines of per-slice bisection cost 891 VALU before
-# (measured 459 on navi21, 473 on vega10)
-SLICE_BODY_VALU = {"navi21": {"medium": 470}, "vega10": {"medium": 485}}
-# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 20 / 10, vega10 5 / 2)
-MIN_WAVES = {"navi21": {"ao-medium": 18, "medium": 10}, "vega10": {"ao-medium": 4, "medium": 2}}
+# What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The counts are deterministic for
+# one Mesa; the bounds are the figures measured at the commit that last made the loop leaner, with a VALU or two of
+# margin (tighten them as the loop gets leaner). The AO ratio is the issue's target (<= 1.4 x GTAO; measured 1.37 on
+# navi21, 1.39 on vega10); the default's is below its target of 1.3 x HBIL (measured 1.14, 1.16). Ratios alone
+# would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
+RATIOS = {("ao-medium", "gtao-medium"): 1.40, ("medium", "hbil-medium"): 1.20}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 180}, "vega10": {"ao-medium": 156, "medium": 188}}
+# The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
+# (the source is a uniform): measured 280 on navi21, 283 on vega10, where the directional ambient's per-slice
+# bisection made it 891 and its lookups from the direction alone 459.
+SLICE_BODY_VALU = {"navi21": {"medium": 285}, "vega10": {"medium": 288}}
+# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 20 / 12, vega10 6 / 3), and the pairs whose
+# occupancy is at least the baseline's in the same call (the issue's target, met where listed).
+MIN_WAVES = {"navi21": {"ao-medium": 20, "medium": 10}, "vega10": {"ao-medium": 5, "medium": 3}}
+WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium")], "vega10": [("medium", "hbil-medium")]}
 
 
 @pytest.mark.parametrize("family", ["navi21", "vega10"])
@@ -96,8 +94,11 @@ def test_slice_loop_cost_against_the_baselines(family):
     for name, bound in SLICE_BODY_VALU[family].items():
         body = [lp for lp in isa.find_pass(res["configs"][name], "Slices")["loops"] if lp["depth"] == 1]
         assert body and body[0]["own"]["valu"] <= bound, (family, name, body[0]["own"] if body else None)
+    waves = {name: isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] for name in res["configs"]}
     for name, bound in MIN_WAVES[family].items():
-        assert isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] >= bound, (family, name)
+        assert waves[name] >= bound, (family, name, waves)
+    for name, baseline in WAVES_OF_BASELINE[family]:
+        assert waves[name] >= waves[baseline], (family, name, waves)
     for name, passes in res["configs"].items():
         for p in passes:
             assert p["spilled_vgprs"] == 0 and p["spilled_sgprs"] == 0, (family, name, p["name"])

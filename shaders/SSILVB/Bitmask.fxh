@@ -19,29 +19,43 @@
 #include "Host.fxh"
 #include "Sampling.fxh"
 
+struct SSILVB_Visibility
+{
+    uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
+    uint aoMask; // occluded within the AO radius (a subset of mask)
+    // The side being marched: its sector coordinates' factors (SSILVB_SectorCoord).
+    float sideA;
+    float sideB;
+    // Connected samples: the previous sample on this side, its sector coordinate, depth and screen distance
+    // from the pixel, the distance pre-multiplied as SSILVB_VisibilityAdd compares it. No sample to connect to
+    // is a depth no sample reaches (SSILVB_NO_SAMPLE_Z), so the connection test needs no flag of its own.
+    float prevU;
+    float prevZ;
+    float prevDist;
+};
+
 // h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1], the one term of the slice CDF that depends on the angle
-// (SSILVB_SectorCoord). As sqrt(1 - c) times a quartic fitted by least squares to it: |error| < 3.4e-5, half
-// SSILVB_FastAcos's alone.
+// (SSILVB_SectorCoord). As sqrt(1 - c) times a cubic fitted to it (least squares, reweighted towards the
+// largest errors): |error| < 1.3e-4, which moves a sector coordinate by at most 6e-5, 0.002 of a sector.
 float SSILVB_AngleTerm(float c)
 {
-    float p = (((0.0303635 * c - 0.1372514) * c + 0.57805063) * c + 0.78665445) * c + 1.57076246;
+    float p = ((-0.08538528 * c + 0.55121409) * c + 0.79087413) * c + 1.57067376;
     return p * sqrt(1.0 - c);
 }
 
 // Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of the
-// direction with elevation cosine c = cos(t - n) on side `side`: the slice CDF at t = n + side acos(c).
-// GTAO's arc integral there, 0.25 (-cos(2t - n) + cos n + 2t sin n), expands with cos 2a = 2c^2 - 1 and
-// sin 2a = 2c sqrt(1 - c^2) (a = acos c) into
-//     0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
-// one h(c) (SSILVB_AngleTerm) and no angle: the slice's factors (SSILVB_MakeSlice) carry cos n, sin n and 1 / M.
-float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
+// direction with elevation cosine c = cos(t - n), c in [0, 1], on the side the visibility was begun on: the
+// slice CDF at t = n + side acos(c). GTAO's arc integral there, 0.25 (-cos(2t - n) + cos n + 2t sin n),
+// expands with cos 2a = 2c^2 - 1 and sin 2a = 2c sqrt(1 - c^2) (a = acos c) into
+//     arc = 0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
+// one h(c) (SSILVB_AngleTerm) and no angle. The CDF is below / M - arc / M where t <= 0 and below / M + arc / M
+// beyond, and a side's directions lie on its own side of the view vector (t > 0 on the +ortho side): the side
+// picks the piece, and the coordinate is A + B c^2 + (0.5 sin n / M) h(c) with A and B per side
+// (SSILVB_VisibilityBeginSide). Samples read at texel centres can stray across t = 0 by a few degrees; there
+// the two pieces differ by t^2 cos n / M, under 0.02 of a sector.
+float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c)
 {
-    c = saturate(c); // below the tangent plane is the edge of the half circle
-    float arc = s.kCos * (1.0 - c * c) + s.kN + side * s.kSin * SSILVB_AngleTerm(c);
-    // The CDF's piece: t <= 0 (the -ortho side of the view vector) subtracts the arc. Both pieces agree at
-    // t = 0, so the test needs no precision there.
-    bool before = side < 0.0 ? (s.n <= 0.0 || c <= s.cosN) : (s.n < 0.0 && c >= s.cosN);
-    return saturate(before ? s.kBelow - arc : s.kBelow + arc);
+    return saturate(v.sideA + v.sideB * (c * c) + s.kSin * SSILVB_AngleTerm(c));
 }
 
 // Bits of the sectors covered by [u0, u1], rounded: a sector is taken when at least half of it is covered
@@ -50,12 +64,13 @@ float SSILVB_SectorCoord(SSILVB_Slice s, float c, float side)
 // (eevee_horizon_scan_lib.glsl), and a full mask never shifts by 32 (undefined in HLSL and GLSL).
 uint SSILVB_SectorMask(float u0, float u1)
 {
-    float a = round(u0 * 32.0), b = round(u1 * 32.0);
+    // u0, u1 in [0, 1]: truncating 32 u + 0.5 rounds (half up) with no float rounding instruction
+    uint a = uint(u0 * 32.0 + 0.5), b = uint(u1 * 32.0 + 0.5);
     if (b <= a)
         return 0u;
     // count in [1, 32]: 2 << (count - 1) wraps to 0 at 32, so the full mask needs no test of its own
-    uint count = uint(b - a);
-    return ((2u << (count - 1u)) - 1u) << uint(a);
+    uint count = b - a;
+    return ((2u << (count - 1u)) - 1u) << a;
 }
 
 // ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
@@ -63,48 +78,46 @@ uint SSILVB_SectorMask(float u0, float u1)
 // Light arrives through this representation (the march fetches normals and colour for it).
 #define SSILVB_VISIBILITY_LIGHTS 1
 
-struct SSILVB_Visibility
-{
-    uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
-    uint aoMask; // occluded within the AO radius (a subset of mask)
-    // Connected samples: the previous sample on this side (prevU -1: none to connect to), its depth and its
-    // screen distance from the pixel.
-    float prevU;
-    float prevZ;
-    float prevDist;
-};
 
+// The sides' factors of the sector coordinates (SSILVB_SectorCoord): below / M + side arc / M is
+// a + b c^2 + kSin h(c) with a = kBelow + side (kN + kCos) and b = -side kCos. The slice begins with side +1's.
 SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 {
     SSILVB_Visibility v;
     v.mask = 0u;
     v.aoMask = 0u;
-    v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
+    v.sideA = s.kBelow + s.kNC;
+    v.sideB = -s.kCos;
+    v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
     return v;
 }
 
-void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v)
+// Side `side` of slice s: +1 (towards ortho) first, then -1 (SSILVB_MarchSlice's order), whose factors follow
+// from the first side's. (Held as a, b of each side from kBelow, kN and kCos, they cost 2 registers more through
+// the march, and a wave per SIMD on RDNA2.)
+void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side)
 {
-    v.prevU = -1.0; v.prevZ = 0.0; v.prevDist = 0.0;
+    if (side < 0.0)
+    {
+        v.sideA -= 2.0 * s.kNC;
+        v.sideB = -v.sideB;
+    }
+    v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
 }
 
-// A sample outside the search sphere (sky included): nothing to connect the next one to. (Its depth and
-// distance are kept as every sample's are, unread while prevU < 0: one assignment on every path costs no
-// selects.)
-void SSILVB_VisibilityGap(inout SSILVB_Visibility v, SSILVB_Sample smp)
-{
-    v.prevU = -1.0;
-    v.prevZ = smp.position.z;
-    v.prevDist = smp.dist;
-}
-
-// A sample below the pixel's tangent plane (its back face lower still: it occludes nothing). The next
-// sample may connect to it, at the horizon.
-void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
+// A sample that occludes nothing: below the pixel's tangent plane (its back face lower still), or outside the
+// search sphere. The next sample may connect to the first kind, at the horizon (SSILVB_VisibilityNext gives the
+// second a depth nothing connects to).
+void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
 {
     v.prevU = 0.5 + 0.5 * smp.side;
+}
+
+// After every sample (SSILVB_Gather): the next sample on this side may connect to it.
+void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
+{
     v.prevZ = smp.position.z;
-    v.prevDist = smp.dist;
+    v.prevDist = smp.dist * prm.continuityPx;
 }
 
 // A sample above the tangent plane: occludes the sectors between its front and back faces, and those between
@@ -122,11 +135,12 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
-    float b2 = smp.d2 - 2.0 * thickness * dot(smp.delta, px.V) + thickness * thickness;
-    float cB = clamp((smp.dN - thickness * px.VdotN) * rsqrt(max(b2, 1e-20)) * s.invProjLen, -1.0, 1.0);
-    float uF = SSILVB_SectorCoord(s, smp.c, smp.side);
-    float uB = cB <= 0.0 ? 0.5 + 0.5 * smp.side : SSILVB_SectorCoord(s, cB, smp.side); // below: the edge
-    float lo = min(uF, uB), hi = max(uF, uB);
+    // Below the tangent plane its coordinate is the edge's: c = 0 there.
+    float b2 = smp.d2 + thickness * (thickness - 2.0 * dot(smp.delta, px.V));
+    // (V lies in the slice: dot(V, N) / projLen = cos n.)
+    float cB = saturate((smp.dN - thickness * s.cosN) * rsqrt(max(b2, 1e-20)));
+    float uF = SSILVB_SectorCoord(v, s, smp.c); // c in (0, 1] here
+    float uB = SSILVB_SectorCoord(v, s, cB);
     // Connected samples. Screen-space surfaces are continuous between samples of one object: occlude the
     // angles between them too, where a sample alone would leave the gap unlit. One object: closer in depth
     // than the thickness, or no steeper than `continuity` over their lateral distance. The second test
@@ -134,18 +148,13 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // seen at a grazing angle changes depth by more than the thickness from one sample to the next. A thin
     // object well in front of a far one, at the lateral distances of neighbouring samples, stays apart.
     // (Unconnected samples, the paper's: mean AO error 0.0349 against 0.0298 at commit 2c84ce5.)
-    // Both sides times focalPx: the lateral distance (smp.dist - v.prevDist) z / focalPx in view units at the
-    // sample's depth, without a division per sample.
-    float lateralPx = (smp.dist - v.prevDist) * smp.position.z;
-    if (v.prevU >= 0.0
-        && abs(smp.position.z - v.prevZ) * prm.focalPx <= max(thickness * prm.focalPx, prm.continuity * lateralPx))
-    {
-        lo = min(lo, v.prevU);
-        hi = max(hi, v.prevU);
-    }
+    // The lateral distance is (smp.dist - v.prevDist) z / focalPx in view units at the sample's depth;
+    // distances are kept times continuity / focalPx (prm.continuityPx), so a sample costs no division.
+    float dist = smp.dist * prm.continuityPx;
+    bool connected = abs(smp.position.z - v.prevZ) <= max(thickness, (dist - v.prevDist) * smp.position.z);
+    float joined = connected ? v.prevU : uF;
+    float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
-    v.prevZ = smp.position.z;
-    v.prevDist = smp.dist;
     uint bits = SSILVB_SectorMask(lo, hi);
     uint newBits = bits & ~v.mask;
     light = float(SSILVB_CountBits(newBits)) / 32.0;

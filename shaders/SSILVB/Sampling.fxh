@@ -26,6 +26,9 @@ float2 SSILVB_Noise(float2 pixel, int frame)
     return float2(SSILVB_IGN(p), SSILVB_IGN(p.yx + float2(17.0, 31.0)));
 }
 
+// A depth further than any sample's: a sample read there connects to none (the visibility's connected samples).
+static const float SSILVB_NO_SAMPLE_Z = 1e30;
+
 // The settings of the slice pass, as the including effect sets them.
 struct SSILVB_Params
 {
@@ -36,6 +39,7 @@ struct SSILVB_Params
     float giRadius;     // indirect radius, view-space units, >= radius
     float thickness;    // view-space units
     float continuity;   // depth change per unit of lateral distance that still joins two samples
+    float continuityPx; // continuity / focalPx (set by SSILVB_IntegrateSlices)
     float power;        // step distribution exponent
     float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
     float2 pixelSize;   // uv size of one full-resolution pixel
@@ -50,7 +54,6 @@ struct SSILVB_Pixel
     float3 P;           // view-space position
     float3 N;           // view-space normal
     float3 V;           // unit vector towards the eye
-    float VdotN;
 };
 
 // A depth sample seen from the pixel.
@@ -60,7 +63,8 @@ struct SSILVB_Sample
     float3 delta;       // position - P
     float d2;           // |delta|^2
     float3 w;           // unit direction from the pixel to the sample
-    float dN;           // dot(delta, N)
+    float dN;           // dot(delta, N) / projLen: the sample's height above the tangent plane, per unit of
+                        // the slice's projected normal
     float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
@@ -84,7 +88,7 @@ struct SSILVB_Slice
     // + side sin n h(c)) / M:
     float kBelow;     // below / M
     float kCos;       // 0.5 cos n / M
-    float kN;         // 0.5 n sin n / M
+    float kNC;        // 0.5 (n sin n + cos n) / M
     float kSin;       // 0.5 sin n / M
 };
 
@@ -121,7 +125,7 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     s.kBelow = s.below * s.invMass;
     s.kCos = 0.5 * s.cosN * s.invMass;
     s.kSin = 0.5 * s.sinN * s.invMass;
-    s.kN = s.n * s.kSin;
+    s.kNC = s.n * s.kSin + s.kCos;
     return s;
 }
 
@@ -225,7 +229,7 @@ SSILVB_Slice SSILVB_SliceOfAngle(float n)
     s.kBelow = s.below * s.invMass;
     s.kCos = 0.5 * s.cosN * s.invMass;
     s.kSin = 0.5 * s.sinN * s.invMass;
-    s.kN = s.n * s.kSin;
+    s.kNC = s.n * s.kSin + s.kCos;
     return s;
 }
 

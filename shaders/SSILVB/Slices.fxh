@@ -13,8 +13,11 @@
 //   float  SSILVB_FetchViewZ(float2 uv, float lod);
 //   float3 SSILVB_FetchNormal(float2 uv);
 //   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 1
-//   float3 SSILVB_AmbientRadiance(float3 w, float3 P);      // only with SSILVB_FEATURES >= 1
+//   SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float3 V, float3 ortho, float2 tanHalfFov); // per slice,
+//   float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT); // then ambient light arriving along
+//          cosT V + sinT ortho (only with SSILVB_FEATURES >= 1)
 //   bool   SSILVB_AmbientIsConstant();                      // the same from every direction (a uniform test)
+//   float3 SSILVB_AmbientConstant();                        // and then that light
 //   void   SSILVB_FetchQuantiles(float n, out float4 cosT, out float4 sinT); // the 4 sub-regions' centre
 //          directions of a slice with normal angle n, as cos and sin of their angles (SSILVB_CosineAngle's table)
 //
@@ -94,23 +97,27 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.d2 = dot(smp.delta, smp.delta);
     smp.dist = dist;
     smp.side = sgn;
-    if (!(smp.d2 <= prm.giRadius * prm.giRadius) || smp.d2 < 1e-12)
-    {
-        SSILVB_VisibilityGap(vis, smp);
-        return false; // outside the search sphere (sky included), or the pixel itself
-    }
+    // Outside the search sphere (sky included), or the pixel itself: it occludes nothing, and the next sample
+    // connects to nothing (SSILVB_NO_SAMPLE_Z). A flag, not an early return: the paths a sample takes then write
+    // the visibility's state once, which measured 12 VALU less per sample on RDNA2, for every representation.
+    bool inside = smp.d2 <= prm.giRadius * prm.giRadius && smp.d2 >= 1e-12;
+#if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
+    smp.near = true; // the search radius is the AO radius (SSILVB_IntegrateSlices)
+#else
     smp.near = smp.d2 <= prm.radius * prm.radius;
-    float invD = rsqrt(smp.d2);
+#endif
+    float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
-    smp.dN = dot(smp.delta, px.N);
-    smp.c = clamp(smp.dN * invD * s.invProjLen, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
-    if (smp.c <= 0.0)
-    {
-        SSILVB_VisibilityBelow(vis, smp);
-        return false; // below the tangent plane, and its back face lower still: it cannot occlude
-    }
-    float light;
-    bool fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
+    smp.dN = dot(smp.delta, px.N) * s.invProjLen;
+    smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
+    float light = 0.0;
+    bool above = inside && smp.c > 0.0, fresh = false;
+    if (above)
+        fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
+    else
+        SSILVB_VisibilityBelow(vis, smp, prm); // below the tangent plane (its back face lower still), or outside
+    smp.position.z = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
+    SSILVB_VisibilityNext(vis, smp, prm); // what the next sample on this side connects to
 #if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
   #if _SSILVB_SKIP_NONEW
     if (fresh) // nothing newly occluded: no light can arrive through it, skip the fetches and the math
@@ -127,7 +134,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
         count.contributing += fresh && facing > 0.0 ? 1.0 : 0.0;
     }
 #endif
-    count.rejected += fresh ? 0.0 : 1.0;
+    count.rejected += above && !fresh ? 1.0 : 0.0;
 #if _SSILVB_SKIP_FULLMASK
     return SSILVB_VisibilityFull(vis); // no later sample can change anything
 #else
@@ -146,7 +153,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
     [loop] for (int side = 0; side < 2 && !full; side++)
     {
         float sgn = side == 0 ? 1.0 : -1.0;
-        SSILVB_VisibilityBeginSide(vis);
+        SSILVB_VisibilityBeginSide(vis, s, sgn);
         [loop] for (int j = 0; j < steps; j++)
         {
             float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
@@ -198,19 +205,20 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #if SSILVB_FEATURES >= 1
 // Directional ambient of one slice: 4 sub-regions, each lit from its centre direction by its unoccluded share
 // (amb), the same lookups unoccluded (open), and the GGX lobe's weight of the 4 directions (specNorm).
-void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px, float alpha, out float3 amb,
-                         out float3 open, out float specNorm)
+void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px, float2 tanHalfFov, float alpha,
+                         out float3 amb, out float3 open, out float specNorm)
 {
     amb = 0.0;
     open = 0.0;
     specNorm = 0.0;
+    SSILVB_AmbientSlice a = SSILVB_AmbientBegin(px.P, px.V, s.ortho, tanHalfFov);
 #if SSILVB_FEATURES < 3
     // Ambient light the same from every direction (the default): the lookups cancel in amb / open, so the
     // sub-regions' centre directions are not needed, only their unoccluded shares. A uniform branch: every
-    // pixel takes the same side, and the bisections below are skipped.
+    // pixel takes the same side, and the table lookups below are skipped.
     [branch] if (SSILVB_AmbientIsConstant())
     {
-        open = SSILVB_AmbientRadiance(px.V, px.P);
+        open = SSILVB_AmbientConstant();
         float unset = 0.0;
         [unroll] for (int k = 0; k < 4; k++)
             unset += SSILVB_VisibilityUnset(vis, s, k);
@@ -222,13 +230,17 @@ void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px,
     SSILVB_FetchQuantiles(s.n, cosT, sinT);
     [unroll] for (int k = 0; k < 4; k++)
     {
+        float3 Lk = SSILVB_AmbientAlong(a, cosT[k], sinT[k]);
+        amb += SSILVB_VisibilityUnset(vis, s, k) * Lk;
+        open += Lk;
+#if SSILVB_FEATURES >= 3
         float3 wk = cosT[k] * px.V + sinT[k] * s.ortho;
-        float3 Lk = SSILVB_AmbientRadiance(wk, px.P);
-        float unset = SSILVB_VisibilityUnset(vis, s, k);
-        amb += unset * Lk * 0.25;
-        open += Lk * 0.25;
-        specNorm += SSILVB_GGX(saturate(dot(px.N, normalize(px.V + wk))), alpha) * 0.25;
+        specNorm += SSILVB_GGX(saturate(dot(px.N, normalize(px.V + wk))), alpha);
+#endif
     }
+    amb *= 0.25;
+    open *= 0.25;
+    specNorm *= 0.25;
 }
 #endif
 
@@ -239,7 +251,6 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     px.P = P;
     px.N = N;
     px.V = -P * rsqrt(dot(P, P));
-    px.VdotN = dot(px.V, N);
 #if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
     prm.giRadius = prm.radius; // no indirect light: nothing to gather beyond the AO radius
     prm.farSteps = 0;
@@ -249,6 +260,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         prm.giRadius = prm.radius;
         prm.farSteps = 0;
     }
+    prm.continuityPx = prm.continuity / prm.focalPx;
     float radiusPx = prm.radius * prm.focalPx / P.z;
     float giRadiusPx = prm.giRadius * prm.focalPx / P.z;
 #if _SSILVB_SKIP_TINY
@@ -284,7 +296,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
 #if SSILVB_FEATURES >= 1
         float3 amb, open;
         float specNorm;
-        SSILVB_SliceAmbient(vis, s, px, alpha, amb, open, specNorm);
+        SSILVB_SliceAmbient(vis, s, px, prm.tanHalfFov, alpha, amb, open, specNorm);
         ambSum += w * amb;
         openSum += w * open;
   #if SSILVB_FEATURES >= 3
