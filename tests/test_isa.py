@@ -65,19 +65,19 @@ def test_an_unknown_family_is_refused():
 
 # What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The counts are deterministic for
 # one Mesa; the bounds are the figures measured at the commit that last made the loop leaner, with a VALU or two of
-# margin (tighten them as the loop gets leaner). The AO ratio is the target (<= 1.4 x GTAO; measured 1.37 on
-# navi21, 1.39 on vega10); the default's is below its target of 1.3 x HBIL (measured 1.14, 1.16). Ratios alone
+# margin (tighten them as the loop gets leaner). The AO ratio is the target (<= 1.4 x GTAO; measured 1.38 on
+# navi21, 1.40 on vega10); the default's is below its target of 1.3 x HBIL (measured 1.16, 1.18). Ratios alone
 # would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
 RATIOS = {("ao-medium", "gtao-medium"): 1.40, ("medium", "hbil-medium"): 1.20}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 180}, "vega10": {"ao-medium": 156, "medium": 188}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 147, "medium": 176}, "vega10": {"ao-medium": 153, "medium": 187}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
-# (the source is a uniform): measured 280 on navi21, 283 on vega10, where the directional ambient's per-slice
+# (the source is a uniform): measured 279 on navi21, 277 on vega10, where the directional ambient's per-slice
 # bisection made it 891 and its lookups from the direction alone 459.
-SLICE_BODY_VALU = {"navi21": {"medium": 285}, "vega10": {"medium": 288}}
-# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 20 / 12, vega10 6 / 3), and the pairs whose
-# occupancy is at least the baseline's in the same call (the target, met where listed).
-MIN_WAVES = {"navi21": {"ao-medium": 20, "medium": 10}, "vega10": {"ao-medium": 5, "medium": 3}}
-WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium")], "vega10": [("medium", "hbil-medium")]}
+SLICE_BODY_VALU = {"navi21": {"medium": 282}, "vega10": {"medium": 280}}
+# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 24 / 12, vega10 6 / 3): at least the
+# baseline's in the same call (the target), and not below today's.
+MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 12}, "vega10": {"ao-medium": 6, "medium": 3}}
+WAVES_OF_BASELINE = [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")]
 
 
 @pytest.mark.parametrize("family", ["navi21", "vega10"])
@@ -97,7 +97,7 @@ def test_slice_loop_cost_against_the_baselines(family):
     waves = {name: isa.find_pass(res["configs"][name], "Slices")["waves_per_simd"] for name in res["configs"]}
     for name, bound in MIN_WAVES[family].items():
         assert waves[name] >= bound, (family, name, waves)
-    for name, baseline in WAVES_OF_BASELINE[family]:
+    for name, baseline in WAVES_OF_BASELINE:
         assert waves[name] >= waves[baseline], (family, name, waves)
     for name, passes in res["configs"].items():
         for p in passes:

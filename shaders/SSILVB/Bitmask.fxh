@@ -50,9 +50,10 @@ float SSILVB_AngleTerm(float c)
 //     arc = 0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
 // one h(c) (SSILVB_AngleTerm) and no angle. The CDF is below / M - arc / M where t <= 0 and below / M + arc / M
 // beyond, and a side's directions lie on its own side of the view vector (t > 0 on the +ortho side): the side
-// picks the piece, and the coordinate is A + B c^2 + (0.5 sin n / M) h(c) with A and B per side
-// (SSILVB_VisibilityBeginSide). Samples read at texel centres can stray across t = 0 by a few degrees; there
-// the two pieces differ by t^2 cos n / M, under 0.02 of a sector.
+// picks the piece, and the coordinate is a + b c^2 + kSin h(c) with a and b per side: b = -side kCos, and a
+// what puts the side's edge (c = 0, h = pi / 2) at 1 or 0 (SSILVB_VisibilityBegin). Samples read at texel
+// centres can stray across t = 0 by a few degrees; there the two pieces differ by t^2 cos n / M, under 0.02 of
+// a sector.
 float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c)
 {
     return saturate(v.sideA + v.sideB * (c * c) + s.kSin * SSILVB_AngleTerm(c));
@@ -79,27 +80,28 @@ uint SSILVB_SectorMask(float u0, float u1)
 #define SSILVB_VISIBILITY_LIGHTS 1
 
 
-// The sides' factors of the sector coordinates (SSILVB_SectorCoord): below / M + side arc / M is
-// a + b c^2 + kSin h(c) with a = kBelow + side (kN + kCos) and b = -side kCos. The slice begins with side +1's.
+// The sides' factors of the sector coordinates (SSILVB_SectorCoord). The +ortho edge is 1 and the -ortho edge
+// 0, so a = 1 - kSin h(0) on side +1 and -kSin h(0) on side -1 (the fitted h's own h(0), which keeps both
+// edges exact); b = -side kCos. The slice begins with side +1's.
 SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 {
     SSILVB_Visibility v;
     v.mask = 0u;
     v.aoMask = 0u;
-    v.sideA = s.kBelow + s.kNC;
+    v.sideA = 1.0 - s.kSin * SSILVB_AngleTerm(0.0);
     v.sideB = -s.kCos;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
     return v;
 }
 
 // Side `side` of slice s: +1 (towards ortho) first, then -1 (SSILVB_MarchSlice's order), whose factors follow
-// from the first side's. (Held as a, b of each side from kBelow, kN and kCos, they cost 2 registers more through
-// the march, and a wave per SIMD on RDNA2.)
+// from the first side's with nothing else held through the march (each side's from the slice's CDF terms
+// cost 3 registers more, and a wave per SIMD on RDNA2).
 void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side)
 {
     if (side < 0.0)
     {
-        v.sideA -= 2.0 * s.kNC;
+        v.sideA -= 1.0;
         v.sideB = -v.sideB;
     }
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
@@ -136,7 +138,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
     // Below the tangent plane its coordinate is the edge's: c = 0 there.
-    float b2 = smp.d2 + thickness * (thickness - 2.0 * dot(smp.delta, px.V));
+    float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
     // (V lies in the slice: dot(V, N) / projLen = cos n.)
     float cB = saturate((smp.dN - thickness * s.cosN) * rsqrt(max(b2, 1e-20)));
     float uF = SSILVB_SectorCoord(v, s, smp.c); // c in (0, 1] here

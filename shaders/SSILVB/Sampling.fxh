@@ -63,6 +63,7 @@ struct SSILVB_Sample
     float3 delta;       // position - P
     float d2;           // |delta|^2
     float3 w;           // unit direction from the pixel to the sample
+    float dV;           // dot(delta, V)
     float dN;           // dot(delta, N) / projLen: the sample's height above the tangent plane, per unit of
                         // the slice's projected normal
     float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
@@ -84,11 +85,8 @@ struct SSILVB_Slice
     float mass;       // cosine-weighted measure of the half circle [n - pi/2, n + pi/2]: cos n + n sin n
     float invMass;
     float below;      // the part of it on the -ortho side of the view vector, [n - pi/2, 0]
-    // The bitmask's sector coordinates (SSILVB_SectorCoord) as below / M + 0.5 (cos n (1 - c^2) + n sin n
-    // + side sin n h(c)) / M:
-    float kBelow;     // below / M
+    // The bitmask's sector coordinates (SSILVB_SectorCoord) take two factors of the slice:
     float kCos;       // 0.5 cos n / M
-    float kNC;        // 0.5 (n sin n + cos n) / M
     float kSin;       // 0.5 sin n / M
 };
 
@@ -122,10 +120,8 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     s.mass = s.cosN + s.n * s.sinN;
     s.invMass = 1.0 / max(s.mass, 1e-6);
     s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
-    s.kBelow = s.below * s.invMass;
     s.kCos = 0.5 * s.cosN * s.invMass;
     s.kSin = 0.5 * s.sinN * s.invMass;
-    s.kNC = s.n * s.kSin + s.kCos;
     return s;
 }
 
@@ -226,10 +222,8 @@ SSILVB_Slice SSILVB_SliceOfAngle(float n)
     s.mass = s.cosN + s.n * s.sinN;
     s.invMass = 1.0 / max(s.mass, 1e-6);
     s.below = 0.25 * (2.0 * s.cosN + (2.0 * s.n - SSILVB_PI) * s.sinN);
-    s.kBelow = s.below * s.invMass;
     s.kCos = 0.5 * s.cosN * s.invMass;
     s.kSin = 0.5 * s.sinN * s.invMass;
-    s.kNC = s.n * s.kSin + s.kCos;
     return s;
 }
 

@@ -108,6 +108,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
     float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
+    smp.dV = dot(smp.delta, px.V); // here, where delta is: held until the bitmask reads it, 1 register more
     smp.dN = dot(smp.delta, px.N) * s.invProjLen;
     smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
     float light = 0.0;
@@ -167,7 +168,9 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 // lost. (Where the last sample on screen was at the edge already, this one adds nothing new.)
                 float2 d = sgn * s.dirUV;
                 float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
-                float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
+                // Measured back from this sample, not out from the pixel: the same distance, and the pixel's own
+                // coordinates need not stay live through the march (2 registers on GCN).
+                float2 toEdge = dist + (border - suv) / (abs(d) > 1e-12 ? d : 1e-12);
                 count.off += float(steps - j - 1);
                 dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
                 suv = uv + d * dist;
@@ -285,6 +288,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         float phi = (float(i) + noise.x) * SSILVB_PI / float(prm.slices);
         SSILVB_Slice s = SSILVB_MakeSlice(phi, px.V, N, prm.pixelSize);
         float w = s.projLen * s.mass;
+        wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
         float3 gi = 0.0, spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
         SSILVB_MarchSlice(vis, gi, spec, count, fetched, s, px, prm, uv, noise.y, st);
@@ -292,7 +296,6 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
         giSum += w * gi;
-        wSum += w;
 #if SSILVB_FEATURES >= 1
         float3 amb, open;
         float specNorm;
