@@ -414,8 +414,8 @@ void SSILVB_FetchQuantiles(float n, out float4 cosT, out float4 sinT)
 // SSILVB_SliceAmbient): what their lookups share, once per slice. The frame-colour lookup reads the blurred frame
 // where the point one radius away along w lands on screen, q = P + radius w, at uv = 0.5 + (0.5, -0.5) q.xy /
 // (q.z tanHalfFov): in coordinates scaled by (0.5 / tanHalfFov.x, -0.5 / tanHalfFov.y, 1), uv = 0.5 + q.xy / q.z,
-// and q = p + cos t v + sin t o. (Looked up from w alone, each direction cost 41 VALU on RDNA2, and the FOV's
-// tangents 35 more whenever they were not passed in.)
+// and q = p + cos t v + sin t o. (Looked up from w alone, the slice loop's own body at Medium measured 306 VALU on
+// RDNA2, 277 this way; with the FOV's tangents recomputed from the uniform at each lookup, 460.)
 struct SSILVB_AmbientSlice
 {
     float3 p;     // P, scaled

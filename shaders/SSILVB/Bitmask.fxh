@@ -79,7 +79,6 @@ uint SSILVB_SectorMask(float u0, float u1)
 // Light arrives through this representation (the march fetches normals and colour for it).
 #define SSILVB_VISIBILITY_LIGHTS 1
 
-
 // The sides' factors of the sector coordinates (SSILVB_SectorCoord). The +ortho edge is 1 and the -ortho edge
 // 0, so a = 1 - kSin h(0) on side +1 and -kSin h(0) on side -1 (the fitted h's own h(0), which keeps both
 // edges exact); b = -side kCos. The slice begins with side +1's.
@@ -110,7 +109,7 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float
 // A sample that occludes nothing: below the pixel's tangent plane (its back face lower still), or outside the
 // search sphere. The next sample may connect to the first kind, at the horizon (SSILVB_VisibilityNext gives the
 // second a depth nothing connects to).
-void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
+void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
 {
     v.prevU = 0.5 + 0.5 * smp.side;
 }
@@ -137,9 +136,9 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
-    // Below the tangent plane its coordinate is the edge's: c = 0 there.
     float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
-    // (V lies in the slice: dot(V, N) / projLen = cos n.)
+    // Its elevation (V lies in the slice: dot(V, N) / projLen = cos n), the edge's (c = 0) where it lies below
+    // the tangent plane.
     float cB = saturate((smp.dN - thickness * s.cosN) * rsqrt(max(b2, 1e-20)));
     float uF = SSILVB_SectorCoord(v, s, smp.c); // c in (0, 1] here
     float uB = SSILVB_SectorCoord(v, s, cB);

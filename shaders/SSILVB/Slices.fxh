@@ -108,7 +108,8 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
     float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
-    smp.dV = dot(smp.delta, px.V); // here, where delta is: held until the bitmask reads it, 1 register more
+    smp.dV = dot(smp.delta, px.V); // here, where delta is: held until the bitmask read it, delta was 2 registers more
+                                   // at the march's peak
     smp.dN = dot(smp.delta, px.N) * s.invProjLen;
     smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
     float light = 0.0;
@@ -116,7 +117,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     if (above)
         fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
     else
-        SSILVB_VisibilityBelow(vis, smp, prm); // below the tangent plane (its back face lower still), or outside
+        SSILVB_VisibilityBelow(vis, smp); // below the tangent plane (its back face lower still), or outside
     smp.position.z = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
     SSILVB_VisibilityNext(vis, smp, prm); // what the next sample on this side connects to
 #if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
@@ -169,7 +170,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 float2 d = sgn * s.dirUV;
                 float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
                 // Measured back from this sample, not out from the pixel: the same distance, and the pixel's own
-                // coordinates need not stay live through the march (2 registers on GCN).
+                // coordinates (2 registers) need not stay live through the march.
                 float2 toEdge = dist + (border - suv) / (abs(d) > 1e-12 ? d : 1e-12);
                 count.off += float(steps - j - 1);
                 dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
