@@ -68,6 +68,10 @@ _FAMILIES = [
      "far samples read the runtime's box-filtered depth mips (the default reads full-resolution depth at the "
      "centre of their coarse texel)"),
     ("ao-<q>", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0"}, {}, "AO only, against gtao-<q>"),
+    ("<q>-round", "all", DEFAULT_EFFECT, {"_SSILVB_SECTOR_COVER": "0.5"}, {},
+     "a sector taken when half of it is covered (rounded; the default takes it at a twentieth)"),
+    ("ao-<q>-round", ("medium", "ultra"), DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_SECTOR_COVER": "0.5"}, {},
+     "AO only, sectors rounded"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
     ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},

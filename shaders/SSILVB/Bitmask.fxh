@@ -59,14 +59,15 @@ float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c)
     return saturate(v.sideA + v.sideB * (c * c) + s.kSin * SSILVB_AngleTerm(c));
 }
 
-// Bits of the sectors covered by [u0, u1], rounded: a sector is taken when at least half of it is covered
-// (the talk's most consistent choice; ceil darkened open planes to AO 0.98, floor gave 0.0351 against 0.0298
-// at commit 2c84ce5). Start and count follow Blender's correction of the paper's Algorithm 1
-// (eevee_horizon_scan_lib.glsl), and a full mask never shifts by 32 (undefined in HLSL and GLSL).
+// Bits of the sectors that [u0, u1] covers by at least _SSILVB_SECTOR_COVER of each: the first sector is the
+// one 32 u0 + cover falls in, the last the one before 32 u1 + 1 - cover (cover 0.5 rounds both ends). Start
+// and count follow Blender's correction of the paper's Algorithm 1 (eevee_horizon_scan_lib.glsl), and a full
+// mask never shifts by 32 (undefined in HLSL and GLSL). (Floor, "covers all", gave 0.0351 against round's
+// 0.0298 at commit 2c84ce5.)
 uint SSILVB_SectorMask(float u0, float u1)
 {
-    // u0, u1 in [0, 1]: truncating 32 u + 0.5 rounds (half up) with no float rounding instruction
-    uint a = uint(u0 * 32.0 + 0.5), b = uint(u1 * 32.0 + 0.5);
+    // u0, u1 in [0, 1], cover in (0, 0.5]: both in [0, 32], and truncation rounds with no float instruction
+    uint a = uint(u0 * 32.0 + _SSILVB_SECTOR_COVER), b = uint(u1 * 32.0 + (1.0 - _SSILVB_SECTOR_COVER));
     if (b <= a)
         return 0u;
     // count in [1, 32]: 2 << (count - 1) wraps to 0 at 32, so the full mask needs no test of its own

@@ -9,9 +9,12 @@
 //   1  first release (each header carried its own version).
 //   2  one settings header; the slice pass split into a shared march and one header per visibility
 //      representation; the settled variants (sector distribution, rounding, back face, connection) retired.
+//   3  the visibility interface begins each side and is told of every sample (SSILVB_VisibilityBeginSide,
+//      SSILVB_VisibilityNext); the ambient accessors work per slice (SSILVB_AmbientBegin, SSILVB_AmbientAlong,
+//      SSILVB_AmbientConstant); a sector is taken when a twentieth of it is covered (_SSILVB_SECTOR_COVER).
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 2
+#define SSILVB_VERSION 3
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 
@@ -49,6 +52,14 @@
 // The technique's name (the baselines give theirs).
 #ifndef _SSILVB_TECHNIQUE
   #define _SSILVB_TECHNIQUE SSILVB
+#endif
+// The share of a sector that an occluded range must cover to take the sector, in (0, 0.5]. 0.05 (default):
+// nearly the paper's ceil, "touches the sector" (Algorithm 1; the authors' SSRT3), with a margin so that a range
+// ending on a sector's boundary (the half circle's edges, where samples below the tangent plane sit) takes no
+// more | 0.5: rounded, "covers half" (the talk's most consistent choice; the default before). Over the 26
+// captures at Medium, AO MAE 0.0281 (0.5) against 0.0258 (0.05), lower on 24; README, "Sector rounding".
+#ifndef _SSILVB_SECTOR_COVER
+  #define _SSILVB_SECTOR_COVER 0.05
 #endif
 // Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper).
 #ifndef _SSILVB_THICKNESS_MODEL
