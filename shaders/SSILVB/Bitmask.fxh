@@ -19,6 +19,10 @@
 #include "Host.fxh"
 #include "Sampling.fxh"
 
+// A depth further than any sample's: the previous sample of a side's first sample, and of a sample after one
+// outside the search sphere. Nothing connects to it.
+static const float SSILVB_NO_SAMPLE_Z = 1e30;
+
 struct SSILVB_Visibility
 {
     uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
@@ -108,17 +112,17 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float
 }
 
 // A sample that occludes nothing: below the pixel's tangent plane (its back face lower still), or outside the
-// search sphere. The next sample may connect to the first kind, at the horizon (SSILVB_VisibilityNext gives the
-// second a depth nothing connects to).
+// search sphere. The next sample may connect to the first kind, at the horizon (SSILVB_VisibilityNext).
 void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
 {
     v.prevU = 0.5 + 0.5 * smp.side;
 }
 
-// After every sample (SSILVB_Gather): the next sample on this side may connect to it.
-void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
+// After every sample (SSILVB_Gather): the next sample on this side may connect to it, unless it lay outside the
+// search sphere (`inside` false).
+void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm, bool inside)
 {
-    v.prevZ = smp.position.z;
+    v.prevZ = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
     v.prevDist = smp.dist * prm.continuityPx;
 }
 

@@ -26,9 +26,6 @@ float2 SSILVB_Noise(float2 pixel, int frame)
     return float2(SSILVB_IGN(p), SSILVB_IGN(p.yx + float2(17.0, 31.0)));
 }
 
-// A depth further than any sample's: a sample read there connects to none (the visibility's connected samples).
-static const float SSILVB_NO_SAMPLE_Z = 1e30;
-
 // The settings of the slice pass, as the including effect sets them.
 struct SSILVB_Params
 {

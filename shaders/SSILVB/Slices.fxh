@@ -98,7 +98,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.dist = dist;
     smp.side = sgn;
     // Outside the search sphere (sky included), or the pixel itself: it occludes nothing, and the next sample
-    // connects to nothing (SSILVB_NO_SAMPLE_Z). A flag, not an early return: the paths a sample takes then write
+    // connects to nothing (SSILVB_VisibilityNext). A flag, not an early return: the paths a sample takes then write
     // the visibility's state once, which measured 12 VALU less per sample on RDNA2, for every representation.
     bool inside = smp.d2 <= prm.giRadius * prm.giRadius && smp.d2 >= 1e-12;
 #if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
@@ -118,8 +118,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
         fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
     else
         SSILVB_VisibilityBelow(vis, smp); // below the tangent plane (its back face lower still), or outside
-    smp.position.z = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
-    SSILVB_VisibilityNext(vis, smp, prm); // what the next sample on this side connects to
+    SSILVB_VisibilityNext(vis, smp, prm, inside); // what the next sample on this side connects to
 #if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
   #if _SSILVB_SKIP_NONEW
     if (fresh) // nothing newly occluded: no light can arrive through it, skip the fetches and the math
