@@ -27,9 +27,9 @@ struct SSILVB_Visibility
 {
     uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
     uint aoMask; // occluded within the AO radius (a subset of mask)
-    // The side being marched: its sector coordinates' factors (SSILVB_SectorCoord).
-    float sideA;
-    float sideB;
+    // The side being marched: its sector coordinates' factors (SSILVB_SectorCoord, SSILVB_SectorCoordView).
+    float sideA; // a of SSILVB_SectorCoordView
+    float sideB; // b of both
     // Connected samples: the previous sample on this side, its sector coordinate, depth and screen distance
     // from the pixel, the distance pre-multiplied as SSILVB_VisibilityAdd compares it. No sample to connect to
     // is a depth no sample reaches (SSILVB_NO_SAMPLE_Z), so the connection test needs no flag of its own.
@@ -38,29 +38,67 @@ struct SSILVB_Visibility
     float prevDist;
 };
 
-// h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1], the one term of the slice CDF that depends on the angle
-// (SSILVB_SectorCoord). As sqrt(1 - c) times a cubic fitted to it (least squares, reweighted towards the
-// largest errors): |error| < 1.3e-4, which moves a sector coordinate by at most 6e-5, 0.002 of a sector.
+// The slice CDF. A direction at angle t from the view vector (t > 0 towards ortho) has the cosine-weighted
+// measure of [n - pi/2, t] over M; GTAO's arc integral from the view vector to t, 0.25 (cos n - cos(2t - n)) +
+// 0.5 t sin n, gives it with below (the part on the -ortho side) as below / M + side arc / M, the side being
+// the sign of t: a side's directions lie on its own side of the view vector, so the side picks the piece.
+// Samples read at texel centres can stray across t = 0 by a few degrees; there the two pieces differ by
+// t^2 cos n / M, under 0.02 of a sector. Two expansions of cos(2t - n) give it with no angle; a sample's front
+// face takes the first, its back face the second.
+
+// The coordinate of side `side`'s edge: 1 on side +1, 0 on side -1. A select on the side, which is uniform, where
+// 0.5 + 0.5 side took a VALU instruction per sample.
+float SSILVB_SideEdge(float side)
+{
+    return side > 0.0 ? 1.0 : 0.0;
+}
+
+// h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1] (SSILVB_SectorCoord). As sqrt(1 - c) times a cubic fitted
+// to it (least squares, reweighted towards the largest errors): |error| < 1.3e-4, which moves a sector
+// coordinate by at most 6e-5, 0.002 of a sector.
 float SSILVB_AngleTerm(float c)
 {
     float p = ((-0.08538528 * c + 0.55121409) * c + 0.79087413) * c + 1.57067376;
     return p * sqrt(1.0 - c);
 }
 
-// Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of the
-// direction with elevation cosine c = cos(t - n), c in [0, 1], on the side the visibility was begun on: the
-// slice CDF at t = n + side acos(c). GTAO's arc integral there, 0.25 (-cos(2t - n) + cos n + 2t sin n),
-// expands with cos 2a = 2c^2 - 1 and sin 2a = 2c sqrt(1 - c^2) (a = acos c) into
-//     arc = 0.5 (cos n (1 - c^2) + n sin n + side sin n (acos c + c sqrt(1 - c^2))),
-// one h(c) (SSILVB_AngleTerm) and no angle. The CDF is below / M - arc / M where t <= 0 and below / M + arc / M
-// beyond, and a side's directions lie on its own side of the view vector (t > 0 on the +ortho side): the side
-// picks the piece, and the coordinate is a + b c^2 + kSin h(c) with a and b per side: b = -side kCos, and a
-// what puts the side's edge (c = 0, h = pi / 2) at 1 or 0 (SSILVB_VisibilityBegin). Samples read at texel
-// centres can stray across t = 0 by a few degrees; there the two pieces differ by t^2 cos n / M, under 0.02 of
-// a sector.
-float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c)
+// Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of a direction
+// by its elevation cosine c = cos(t - n) in [0, 1], on the side the visibility was begun on. With a = t - n,
+// cos 2a = 2c^2 - 1 and sin 2a = sign(a) 2c sqrt(1 - c^2) expand the arc into
+//     0.5 (cos n (1 - c^2) + n sin n + sign(a) sin n h(c)),
+// so the coordinate is e + b c^2 + kSin (sign(a) side h(c) - h(0)): e the side's edge (1 on side +1, 0 on
+// side -1), b = -side kCos. The elevation is exact where it matters most: a sample in the tangent plane, off
+// the slice plane as texel centres are, is at the edge (c = 0), as it must be for open planes to stay open.
+// sign(a) side is -1 between the view vector and the projected normal, where the normal leans to the side:
+// there both c and dot(w, V) exceed cos n (`cosV`), and nowhere else in the slice plane. (Commit cfe8d6d took
+// +1 everywhere, which mapped those directions to their mirror image across the normal's coordinate, up to
+// 0.45 too far along: AO MAE 0.0258 against 0.0242 now over the 26 test-size captures at Medium.)
+float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c, float cosV, float side)
 {
-    return saturate(v.sideA + v.sideB * (c * c) + s.kSin * SSILVB_AngleTerm(c));
+    float h = SSILVB_AngleTerm(c);
+    h = min(c, cosV) > s.cosN ? -h : h;
+    // e from the side, which is uniform (no register), and h(0) a constant
+    return saturate(SSILVB_SideEdge(side) + v.sideB * (c * c) + s.kSin * (h - SSILVB_AngleTerm(0.0)));
+}
+
+// O(x) = asin(x) + x sqrt(1 - x^2) for x in [-1, 1] (SSILVB_SectorCoordView): odd and C1 (O' = 2 sqrt(1 - x^2)),
+// so an odd polynomial fits it with no square root: x P(x^2), P a cubic fitted by reweighted least squares,
+// |error| < 1.1e-3 (equiripple), which moves a sector coordinate by at most 3.4e-4, 0.011 of a sector.
+float SSILVB_ViewAngleTerm(float x)
+{
+    float x2 = x * x;
+    return x * (((-0.18062776 * x2 + 0.16011575) * x2 - 0.4158919) * x2 + 2.008258);
+}
+
+// The same coordinate by x = cos t = dot(w, V): cos 2t = 2x^2 - 1 and sin 2t = side 2x sqrt(1 - x^2) expand the
+// arc into side (0.5 cos n (1 - x^2) + 0.5 sin n (pi / 2 - O(x))), so the coordinate is a + b x^2 - kSin O(x)
+// with the same b and an a of its own (SSILVB_VisibilityBegin): no square root and no sign. Measured from V, a
+// direction off the slice plane is lifted off the edge by its angle out of the plane, so this is for back
+// faces, which are put at the edge where they lie below the tangent plane (SSILVB_VisibilityAdd). (Front faces
+// this way too: AO MAE 0.0294 against 0.0258 at commit cfe8d6d, open-sky 3.6 times GTAO's.)
+float SSILVB_SectorCoordView(SSILVB_Visibility v, SSILVB_Slice s, float x)
+{
+    return saturate(v.sideA + v.sideB * (x * x) - s.kSin * SSILVB_ViewAngleTerm(x));
 }
 
 // Bits of the sectors that [u0, u1] covers by at least _SSILVB_SECTOR_COVER of each: the first sector is the
@@ -84,15 +122,16 @@ uint SSILVB_SectorMask(float u0, float u1)
 // Light arrives through this representation (the march fetches normals and colour for it).
 #define SSILVB_VISIBILITY_LIGHTS 1
 
-// The sides' factors of the sector coordinates (SSILVB_SectorCoord). The +ortho edge is 1 and the -ortho edge
-// 0, so a = 1 - kSin h(0) on side +1 and -kSin h(0) on side -1 (the fitted h's own h(0), which keeps both
-// edges exact); b = -side kCos. The slice begins with side +1's.
+// The sides' factors of the sector coordinates (SSILVB_SectorCoord, SSILVB_SectorCoordView): b = -side kCos, and
+// SSILVB_SectorCoordView's a puts the +ortho edge (x = -sin n) at 1 on side +1, the -ortho edge (x = sin n) at 0
+// on side -1: a = 1 + kCos sin^2 n - kSin O(sin n) and 1 minus that (the fitted O's own value, which keeps both
+// edges exact). The slice begins with side +1's.
 SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 {
     SSILVB_Visibility v;
     v.mask = 0u;
     v.aoMask = 0u;
-    v.sideA = 1.0 - s.kSin * SSILVB_AngleTerm(0.0);
+    v.sideA = 1.0 + s.kCos * (s.sinN * s.sinN) - s.kSin * SSILVB_ViewAngleTerm(s.sinN);
     v.sideB = -s.kCos;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
     return v;
@@ -105,7 +144,7 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float
 {
     if (side < 0.0)
     {
-        v.sideA -= 1.0;
+        v.sideA = 1.0 - v.sideA;
         v.sideB = -v.sideB;
     }
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
@@ -115,7 +154,7 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float
 // search sphere. The next sample may connect to the first kind, at the horizon (SSILVB_VisibilityNext).
 void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
 {
-    v.prevU = 0.5 + 0.5 * smp.side;
+    v.prevU = SSILVB_SideEdge(smp.side);
 }
 
 // After every sample (SSILVB_Gather): the next sample on this side may connect to it, unless it lay outside the
@@ -142,11 +181,12 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
     float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
-    // Its elevation (V lies in the slice: dot(V, N) / projLen = cos n), the edge's (c = 0) where it lies below
-    // the tangent plane.
-    float cB = saturate((smp.dN - thickness * s.cosN) * rsqrt(max(b2, 1e-20)));
-    float uF = SSILVB_SectorCoord(v, s, smp.c); // c in (0, 1] here
-    float uB = SSILVB_SectorCoord(v, s, cB);
+    // The front face by its elevation, the back face by its angle from V (dot(back - P, V) = dV - thickness), or
+    // the edge where it lies below the tangent plane (V lies in the slice: dot(V, N) / projLen = cos n). That
+    // test on the elevation, not on the angle, keeps a back face just under an open plane at the edge.
+    float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side); // c in (0, 1] here
+    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(max(b2, 1e-20)));
+    uB = smp.dN < thickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
     // Connected samples. Screen-space surfaces are continuous between samples of one object: occlude the
     // angles between them too, where a sample alone would leave the gap unlit. One object: closer in depth
     // than the thickness, or no steeper than `continuity` over their lateral distance. The second test

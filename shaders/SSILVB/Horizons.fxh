@@ -42,7 +42,12 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
                           SSILVB_Params prm, out float light)
 {
-    float tC = SSILVB_SliceAngle(s, max(smp.c, 0.0), smp.side); // within the half circle
+    // Within the half circle, on the side of the projected normal the direction lies: between the view vector and
+    // the normal, where both c and dot(w, V) exceed cos n, the elevation's angle counts back towards the view vector
+    // (SSILVB_SectorCoord has the same; commit cfe8d6d took every direction as beyond the normal, and put such a
+    // horizon at its mirror image across the normal: AO too bright under overhangs).
+    float a = SSILVB_FastAcos(max(smp.c, 0.0));
+    float tC = s.n + smp.side * (min(smp.c, smp.cosV) > s.cosN ? -a : a);
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     bool raises = smp.side > 0.0 ? tC < v.hPos : tC > v.hNeg;
     light = 0.0;

@@ -49,8 +49,9 @@ struct SSILVB_Params
 struct SSILVB_Pixel
 {
     float3 P;           // view-space position
-    float3 N;           // view-space normal
-    float3 V;           // unit vector towards the eye
+    float3 N;           // view-space normal; during a slice's march, over the slice's projLen (SSILVB_IntegrateSlices)
+    float3 V;           // unit vector towards the eye: -P invLen
+    float invLen;       // 1 / |P|
 };
 
 // A depth sample seen from the pixel.
@@ -61,8 +62,9 @@ struct SSILVB_Sample
     float d2;           // |delta|^2
     float3 w;           // unit direction from the pixel to the sample
     float dV;           // dot(delta, V)
+    float cosV;         // dot(w, V): the cosine of the direction's angle from the view vector
     float dN;           // dot(delta, N) / projLen: the sample's height above the tangent plane, per unit of
-                        // the slice's projected normal
+                        // the slice's projected normal (px.N is over projLen during the march)
     float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
@@ -132,7 +134,8 @@ float SSILVB_Elevation(SSILVB_Slice s, float3 N, float3 w)
     return clamp(dot(w, N) * s.invProjLen, -1.0, 1.0);
 }
 
-// Slice angle (0 along V, > 0 towards ortho) of a direction with elevation cosine c on side `side`.
+// Slice angle (0 along V, > 0 towards ortho) of a direction with elevation cosine c on side `side` of the projected
+// normal (+1: towards ortho).
 float SSILVB_SliceAngle(SSILVB_Slice s, float c, float side)
 {
     return s.n + side * SSILVB_FastAcos(c);

@@ -12,9 +12,12 @@
 //   3  the visibility interface begins each side and is told of every sample (SSILVB_VisibilityBeginSide,
 //      SSILVB_VisibilityNext); the ambient accessors work per slice (SSILVB_AmbientBegin, SSILVB_AmbientAlong,
 //      SSILVB_AmbientConstant); a sector is taken when a twentieth of it is covered (_SSILVB_SECTOR_COVER).
+//   4  directions between the view vector and the projected normal take their own slice angle, in both
+//      representations (samples carry dot(w, V): SSILVB_Sample.cosV); during a slice's march the pixel's normal is
+//      over the slice's projLen and V is made from P (SSILVB_Pixel.invLen).
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 3
+#define SSILVB_VERSION 4
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 

@@ -108,12 +108,15 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
     float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
-    smp.dV = dot(smp.delta, px.V); // here, where delta is: held until the bitmask read it, delta was 2 registers more
-                                   // at the march's peak
-    smp.dN = dot(smp.delta, px.N) * s.invProjLen;
+    // dot(delta, V) from P, which is held anyway (SSILVB_IntegrateSlices), here, where delta is: held until the
+    // bitmask read it, delta was 2 registers more at the march's peak
+    smp.dV = -dot(smp.delta, px.P) * px.invLen;
+    smp.cosV = smp.dV * invD;
+    smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
     smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
     float light = 0.0;
-    bool above = inside && smp.c > 0.0, fresh = false;
+    // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
+    bool above = inside && smp.dN > 0.0, fresh = false;
     if (above)
         fresh = SSILVB_VisibilityAdd(vis, s, smp, px, prm, light);
     else
@@ -129,7 +132,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
         gi += light * L;
   #if SSILVB_FEATURES >= 3
         float alpha = max(prm.roughness * prm.roughness, 0.02);
-        spec += light * L * SSILVB_GGX(saturate(dot(px.N, normalize(px.V + smp.w))), alpha);
+        spec += light * L * SSILVB_GGX(saturate(dot(px.N * s.projLen, normalize(px.V + smp.w))), alpha);
   #endif
         count.occlusionOnly += fresh && facing == 0.0 ? 1.0 : 0.0;
         count.contributing += fresh && facing > 0.0 ? 1.0 : 0.0;
@@ -253,7 +256,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     SSILVB_Pixel px;
     px.P = P;
     px.N = N;
-    px.V = -P * rsqrt(dot(P, P));
+    px.invLen = rsqrt(dot(P, P));
 #if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
     prm.giRadius = prm.radius; // no indirect light: nothing to gather beyond the AO radius
     prm.farSteps = 0;
@@ -286,7 +289,14 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     [loop] for (int i = 0; i < prm.slices; i++)
     {
         float phi = (float(i) + noise.x) * SSILVB_PI / float(prm.slices);
-        SSILVB_Slice s = SSILVB_MakeSlice(phi, px.V, N, prm.pixelSize);
+        // The march holds neither the unit normal nor V: it reads the normal over the slice's projLen (px.N, one
+        // multiply less per sample) and dot(delta, V) from P. Both are made again here, the normal unit again from
+        // the last slice's. That is 4 registers fewer at the march's peak, and on RDNA2 a wave per SIMD more for
+        // AO alone (SSILVB 40 VGPRs against 48, GTAO 40 either way).
+        px.N *= rsqrt(dot(px.N, px.N));
+        px.V = -px.P * px.invLen;
+        SSILVB_Slice s = SSILVB_MakeSlice(phi, px.V, px.N, prm.pixelSize);
+        px.N *= s.invProjLen;
         float w = s.projLen * s.mass;
         wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
         float3 gi = 0.0, spec = 0.0;
@@ -299,7 +309,9 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
 #if SSILVB_FEATURES >= 1
         float3 amb, open;
         float specNorm;
-        SSILVB_SliceAmbient(vis, s, px, prm.tanHalfFov, alpha, amb, open, specNorm);
+        SSILVB_Pixel pxa = px;
+        pxa.N = px.N * s.projLen; // unit again (the rough specular's lobe)
+        SSILVB_SliceAmbient(vis, s, pxa, prm.tanHalfFov, alpha, amb, open, specNorm);
         ambSum += w * amb;
         openSum += w * open;
   #if SSILVB_FEATURES >= 3
