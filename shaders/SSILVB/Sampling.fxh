@@ -134,13 +134,6 @@ float SSILVB_Elevation(SSILVB_Slice s, float3 N, float3 w)
     return clamp(dot(w, N) * s.invProjLen, -1.0, 1.0);
 }
 
-// Slice angle (0 along V, > 0 towards ortho) of a direction with elevation cosine c on side `side` of the projected
-// normal (+1: towards ortho).
-float SSILVB_SliceAngle(SSILVB_Slice s, float c, float side)
-{
-    return s.n + side * SSILVB_FastAcos(c);
-}
-
 // The steps along one side of a slice: `steps` within the AO radius, then `farSteps` out to the indirect
 // radius (indirect light only). Power-law distribution (XeGTAO's sample distribution power, Bevy: quadratic)
 // puts more samples near the pixel; per-pixel jitter in [0, 1) moves them between pixels, which removes the

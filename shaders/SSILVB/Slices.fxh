@@ -113,7 +113,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.dV = -dot(smp.delta, px.P) * px.invLen;
     smp.cosV = smp.dV * invD;
     smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
-    smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w)
+    smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w), with N over projLen already
     float light = 0.0;
     // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
     bool above = inside && smp.dN > 0.0, fresh = false;
