@@ -34,6 +34,8 @@ struct SSILVB_Params
     int farSteps;       // per side, between the AO radius and the indirect radius (indirect light only)
     float radius;       // AO radius, view-space units
     float giRadius;     // indirect radius, view-space units, >= radius
+    float radius2;      // the radii squared (SSILVB_IntegrateSlices)
+    float giRadius2;
     float thickness;    // view-space units
     float continuity;   // depth change per unit of lateral distance that still joins two samples
     float continuityPx; // continuity / focalPx (set by SSILVB_IntegrateSlices)
@@ -65,7 +67,7 @@ struct SSILVB_Sample
     float cosV;         // dot(w, V): the cosine of the direction's angle from the view vector
     float dN;           // dot(delta, N) / projLen: the sample's height above the tangent plane, per unit of
                         // the slice's projected normal (px.N is over projLen during the march)
-    float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n)
+    float c;            // elevation cosine of the direction w above the tangent plane: cos(t - n), 0 below it
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
     bool near;          // within the AO radius (it occludes for AO, not only for indirect light)

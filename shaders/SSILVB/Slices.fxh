@@ -100,11 +100,11 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     // Outside the search sphere (sky included), or the pixel itself: it occludes nothing, and the next sample
     // connects to nothing (SSILVB_VisibilityNext). A flag, not an early return: the paths a sample takes then write
     // the visibility's state once, which measured 12 VALU less per sample on RDNA2, for every representation.
-    bool inside = smp.d2 <= prm.giRadius * prm.giRadius && smp.d2 >= 1e-12;
+    bool inside = smp.d2 <= prm.giRadius2 && smp.d2 >= 1e-12;
 #if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
     smp.near = true; // the search radius is the AO radius (SSILVB_IntegrateSlices)
 #else
-    smp.near = smp.d2 <= prm.radius * prm.radius;
+    smp.near = smp.d2 <= prm.radius2;
 #endif
     float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
@@ -113,7 +113,9 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.dV = -dot(smp.delta, px.P) * px.invLen;
     smp.cosV = smp.dV * invD;
     smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
-    smp.c = clamp(smp.dN * invD, -1.0, 1.0); // SSILVB_Elevation(s, N, w), with N over projLen already
+    // SSILVB_Elevation(s, N, w), with N over projLen already; in [0, 1], since only samples above the tangent plane
+    // read it (a clamp to [0, 1] is free on AMD, one to [-1, 1] an instruction)
+    smp.c = saturate(smp.dN * invD);
     float light = 0.0;
     // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
     bool above = inside && smp.dN > 0.0, fresh = false;
@@ -267,6 +269,8 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         prm.farSteps = 0;
     }
     prm.continuityPx = prm.continuity / prm.focalPx;
+    prm.radius2 = prm.radius * prm.radius; // once, not per sample: the compiler does not hoist them
+    prm.giRadius2 = prm.giRadius * prm.giRadius;
     float radiusPx = prm.radius * prm.focalPx / P.z;
     float giRadiusPx = prm.giRadius * prm.focalPx / P.z;
 #if _SSILVB_SKIP_TINY
