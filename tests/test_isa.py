@@ -65,16 +65,17 @@ def test_an_unknown_family_is_refused():
 
 # What the slice loop costs against its baselines on RDNA2 and GCN, Mesa 22.3.6. The counts are deterministic for
 # one Mesa; the bounds are the figures measured at the commit that last changed the loop, with a VALU or two of
-# margin (tighten them as the loop gets leaner). Measured: AO 148 / 110 = 1.35 x GTAO on navi21 (the issue's target:
-# 1.4), 157 / 113 = 1.39 on vega10 (GCN encodes no literal in a 3-operand instruction, and the sector cover's two
-# constants cost a move each); the default 176 / 154 = 1.14 and 190 / 161 = 1.18 x HBIL (target 1.3). Both
+# margin (tighten them as the loop gets leaner). Measured: AO 148 / 108 = 1.37 x GTAO on navi21 (the issue's target:
+# 1.4), 157 / 111 = 1.41 on vega10 (GCN encodes no literal in a 3-operand instruction, and the sector cover's two
+# constants cost a move each); the default 176 / 152 = 1.16 and 190 / 159 = 1.19 x HBIL (target 1.3). Both
 # representations tell directions between the view vector and the projected normal from those beyond it: with it
 # SSILVB's AO loop went 145 -> 150 VALU (11 -> 10 transcendental, the back face's coordinate needing no square root)
 # and GTAO's 105 -> 111 (which reads dot(w, V) only for it); the radii squared once per pixel, not per sample, and
-# the elevation clamped to [0, 1] (free) rather than [-1, 1], then made them 148 and 110.
+# the elevation clamped to [0, 1] (free) rather than [-1, 1], which made the horizons' own clamp redundant, then
+# made them 148 and 108.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.37, ("medium", "hbil-medium"): 1.16},
-          "vega10": {("ao-medium", "gtao-medium"): 1.41, ("medium", "hbil-medium"): 1.20}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.17},
+          "vega10": {("ao-medium", "gtao-medium"): 1.43, ("medium", "hbil-medium"): 1.21}}
 SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 178}, "vega10": {"ao-medium": 159, "medium": 192}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 293 on navi21, 297 on vega10 (279 and 277 before the normal and V were made

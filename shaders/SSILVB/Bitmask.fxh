@@ -94,8 +94,8 @@ float SSILVB_ViewAngleTerm(float x)
 // arc into side (0.5 cos n (1 - x^2) + 0.5 sin n (pi / 2 - O(x))), so the coordinate is a + b x^2 - kSin O(x)
 // with the same b and an a of its own (SSILVB_VisibilityBegin): no square root and no sign. Measured from V, a
 // direction off the slice plane is lifted off the edge by its angle out of the plane, so this is for back
-// faces, which are put at the edge where they lie below the tangent plane (SSILVB_VisibilityAdd). (Both faces
-// this way, the back clamped at the edge's x: AO MAE 0.0294 against cfe8d6d's 0.0258, open-sky 3.6 times GTAO's.)
+// faces, which are put at the edge where they lie below the tangent plane (SSILVB_VisibilityAdd); front
+// faces this way too darkened open planes (tried, not kept).
 float SSILVB_SectorCoordView(SSILVB_Visibility v, SSILVB_Slice s, float x)
 {
     return saturate(v.sideA + v.sideB * (x * x) - s.kSin * SSILVB_ViewAngleTerm(x));

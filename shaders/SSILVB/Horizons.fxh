@@ -46,7 +46,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // the normal, where both c and dot(w, V) exceed cos n, the elevation's angle counts back towards the view vector
     // (SSILVB_SectorCoord has the same; commit cfe8d6d took every direction as beyond the normal, and put such a
     // horizon at its mirror image across the normal: AO too bright under overhangs).
-    float a = SSILVB_FastAcos(max(smp.c, 0.0));
+    float a = SSILVB_FastAcos(smp.c); // c in [0, 1]
     float tC = s.n + smp.side * (min(smp.c, smp.cosV) > s.cosN ? -a : a);
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     bool raises = smp.side > 0.0 ? tC < v.hPos : tC > v.hNeg;

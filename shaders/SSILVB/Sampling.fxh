@@ -126,16 +126,6 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
     return s;
 }
 
-// A sample direction `w` (unit) on slice side `side` (+1 or -1) is measured by its elevation above the
-// pixel's tangent plane: a direction in the slice at angle t has dot(w, N) = projLen cos(t - n), so
-// SSILVB_Elevation gives cos(t - n). Samples sit at texel centres, slightly off the slice plane; measuring
-// them by elevation keeps every sample of a plane exactly on its horizon, where acos(dot(w, V)) would lift
-// in-plane samples above it (false occlusion on every tilted plane).
-float SSILVB_Elevation(SSILVB_Slice s, float3 N, float3 w)
-{
-    return clamp(dot(w, N) * s.invProjLen, -1.0, 1.0);
-}
-
 // The steps along one side of a slice: `steps` within the AO radius, then `farSteps` out to the indirect
 // radius (indirect light only). Power-law distribution (XeGTAO's sample distribution power, Bevy: quadratic)
 // puts more samples near the pixel; per-pixel jitter in [0, 1) moves them between pixels, which removes the

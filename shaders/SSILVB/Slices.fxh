@@ -113,8 +113,11 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.dV = -dot(smp.delta, px.P) * px.invLen;
     smp.cosV = smp.dV * invD;
     smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
-    // SSILVB_Elevation(s, N, w), with N over projLen already; in [0, 1], since only samples above the tangent plane
-    // read it (a clamp to [0, 1] is free on AMD, one to [-1, 1] an instruction)
+    // The elevation: a direction in the slice at angle t has dot(w, N) = projLen cos(t - n), so this is
+    // cos(t - n). Samples sit at texel centres, slightly off the slice plane; measured by elevation every sample of
+    // a plane lies exactly on its horizon, where acos(dot(w, V)) would lift in-plane samples above it (false
+    // occlusion on every tilted plane). In [0, 1], since only samples above the tangent plane read it (a clamp to
+    // [0, 1] is free on AMD, one to [-1, 1] an instruction).
     smp.c = saturate(smp.dN * invD);
     float light = 0.0;
     // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
@@ -134,7 +137,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
         gi += light * L;
   #if SSILVB_FEATURES >= 3
         float alpha = max(prm.roughness * prm.roughness, 0.02);
-        spec += light * L * SSILVB_GGX(saturate(dot(px.N * s.projLen, normalize(px.V + smp.w))), alpha);
+        spec += light * L * SSILVB_GGX(saturate(s.projLen * dot(px.N, normalize(px.V + smp.w))), alpha);
   #endif
         count.occlusionOnly += fresh && facing == 0.0 ? 1.0 : 0.0;
         count.contributing += fresh && facing > 0.0 ? 1.0 : 0.0;
