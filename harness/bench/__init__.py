@@ -15,13 +15,14 @@ import numpy as np
 from ..capture import Capture
 from ..gpu import Device
 from ..io import to_linear, to_srgb
-from ..metrics import ao_errors, flip, relative_errors, ssim
+from ..capture.calibrate import view_depth
+from ..metrics import ao_errors, ao_noise, flip, relative_errors, ssim
 from ..run import commit, run_effect
 from .configs import Config, resolve
 
 RECORD_KEYS = ("capture", "config", "technique", "device", "commit", "width", "height", "passes", "total_ms",
                "total_ms_min", "total_ms_max", "error", "skipped")
-ERROR_KEYS = ("ao_mae", "ao_rmse", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim", "ambient_share_mae",
+ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim", "ambient_share_mae",
               "albedo_mae")
 SKIP_KEYS = ("sky_pixels", "tiny_radius_pixels", "fullmask_samples", "offscreen_samples", "nonew_samples")
 
@@ -37,6 +38,9 @@ def _errors(cap: Capture, res) -> dict:
     ao = res.result("ao")
     if "ao" in cap.references and ao is not None:
         err.update(ao_errors(ao, cap.references["ao"]))
+        if "ao_sigma" in cap.references:
+            z = view_depth(cap.depth, cap.reshade_depth, cap.camera.get("near", 1.0))  # scale-free use
+            err["ao_noise"] = ao_noise(ao, cap.references["ao"], cap.references["ao_sigma"], z)
     indirect = res.result("indirect")
     if "indirect" in cap.references and indirect is not None:
         err.update(relative_errors(indirect, cap.references["indirect"]))
