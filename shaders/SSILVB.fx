@@ -653,6 +653,9 @@ void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 sl
     float3 n = SSILVB_FetchNormal(uv);
     int2 base = p / _SSILVB_SLICE_SCALE;
     const int r = 2 / _SSILVB_SLICE_SCALE; // 5 x 5 at full resolution, 3 x 3 slice texels at half
+    // The taps' Gaussian: sigma 2 px at full resolution (sigma 1.4 px left the noise's stripes; README, "Noise"),
+    // 1.4 slice texels at half.
+    const float falloff = _SSILVB_SLICE_SCALE == 1 ? 0.125 : 0.25;
     float4 sumS = 0.0, sumA = 0.0;
     float sumW = 0.0;
     float bestW = -1.0;
@@ -663,7 +666,7 @@ void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 sl
         int2 t = clamp(base + int2(dx, dy), 0, int2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT) - 1);
         float2 tuv = SSILVB_PixelUV(t * _SSILVB_SLICE_SCALE);
         float w = SSILVB_EdgeWeight(z, n, SSILVB_FetchViewZ(tuv, 0.0), SSILVB_FetchNormal(tuv))
-                * exp(-0.25 * float(dx * dx + dy * dy));
+                * exp(-falloff * float(dx * dx + dy * dy));
         float2 suv = (float2(t) + 0.5) / float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT);
         float4 s = tex2Dlod(sSSILVB_SlicesTex, float4(suv, 0.0, 0.0));
         float4 a = tex2Dlod(sSSILVB_SlicesAmbientTex, float4(suv, 0.0, 0.0));

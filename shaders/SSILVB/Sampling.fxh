@@ -20,10 +20,16 @@ float SSILVB_IGN(float2 pixel)
 }
 
 // Two decorrelated noise values per pixel: slice rotation and step jitter (the talk's fix for banding).
+// Locally IGN is a lattice, frac(a . p) with a = 52.98 (0.0671, 0.0058) mod 1 = (0.556, 0.309) cycles per pixel,
+// and a pixel's AO depends on both values together, so its error carries their sum and difference frequencies.
+// The jitter's IGN reads the pixel turned by 90 degrees, lattice b = (0.309, -0.556): the lowest of those, a + b
+// and a - b, are 0.28 cycles per pixel, which the denoiser's 5 x 5 kernel keeps 2 % of. The jitter read at p.yx
+// before (b = (0.309, 0.556)) put a + b at (-0.135, -0.135): diagonal stripes 5.2 px apart, which the denoiser
+// of then kept 35 % of, the stripe pattern in the AO at Medium (README, "Noise").
 float2 SSILVB_Noise(float2 pixel, int frame)
 {
     float2 p = pixel + float(frame % 64) * float2(5.588238, 5.588238);
-    return float2(SSILVB_IGN(p), SSILVB_IGN(p.yx + float2(17.0, 31.0)));
+    return float2(SSILVB_IGN(p), SSILVB_IGN(float2(1021.0 - p.y, p.x + 17.0)));
 }
 
 // The settings of the slice pass, as the including effect sets them.
