@@ -293,6 +293,12 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
 // `output = "name:channels ..."` is not a ReShade annotation either: it tells the harness which texture and
 // channels hold each result (AO, indirect light, the skip counters), so it needs no list of SSILVB's textures.
 // (The slice pass's own output, before the denoiser, as noisy_*.)
+// Indirect light's own wider kernel (PS_IndirectRows), where there is indirect light to denoise.
+#if SSILVB_FEATURES >= 2 && _SSILVB_VISIBILITY != 1 && _SSILVB_WIDE_TAPS > 0 && !_SSILVB_FETCH_ONLY
+  #define _SSILVB_WIDE 1
+#else
+  #define _SSILVB_WIDE 0
+#endif
 #if _SSILVB_FETCH_ONLY
   #define _SSILVB_RESULTS "" // the fetch-only twin makes no image
   #define _SSILVB_NOISY_RESULTS ""
@@ -333,6 +339,8 @@ texture _SSILVB_TEX(_QuantilesTex) { Width = 64; Height = 2; Format = RGBA32F; }
 // Slice pass: indirect light (rgb) and AO (a); directional ambient occlusion ratio; specular; debug.
 texture _SSILVB_TEX(_SlicesTex) < output = _SSILVB_NOISY_RESULTS; > { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
 texture _SSILVB_TEX(_SlicesAmbientTex) { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
+// Indirect light blurred along rows (IndirectRows), at the slice pass's resolution.
+texture _SSILVB_TEX(_IndirectRowsTex) { Width = _SSILVB_SLICE_WIDTH; Height = _SSILVB_SLICE_HEIGHT; Format = RGBA16F; };
 texture _SSILVB_TEX(_DenoisedTex) < output = _SSILVB_RESULTS; > { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 texture _SSILVB_TEX(_DenoisedAmbientTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 // Frame statistics for the accurate composite: over a 64 x 32 grid of 4 x 4 taps, the fractions of sky, of
@@ -361,6 +369,7 @@ sampler sSSILVB_QuantilesTex { Texture = _SSILVB_TEX(_QuantilesTex); MagFilter =
 #endif
 sampler sSSILVB_SlicesTex { Texture = _SSILVB_TEX(_SlicesTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_SlicesAmbientTex { Texture = _SSILVB_TEX(_SlicesAmbientTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+sampler sSSILVB_IndirectRowsTex { Texture = _SSILVB_TEX(_IndirectRowsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DenoisedTex { Texture = _SSILVB_TEX(_DenoisedTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DenoisedAmbientTex { Texture = _SSILVB_TEX(_DenoisedAmbientTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_LevelsTex { Texture = _SSILVB_TEX(_LevelsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
@@ -639,8 +648,52 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
 #endif
 }
 
+// Indirect light over a wider kernel than the rest: _SSILVB_WIDE_TAPS slice texels each side, along rows here and
+// along columns in PS_Denoised (separable: 2 x 19 taps where a square kernel took 361), Gaussian in pixels
+// (_SSILVB_WIDE_SIGMA), edge-aware as the 5 x 5 kernel. It varies slowly over a surface, and the few far
+// steps that find a lit surface leave it speckled: under the 5 x 5 kernel alone the speckles became a woven
+// pattern a few pixels wide in the frame (README, "Noise"). AO and directional ambient keep the 5 x 5 kernel,
+// whose contact shadows a wider one would blur.
+// The weight of the tap `k` slice texels away, at slice texel t, for a pixel at view depth z with normal n: 0 on sky.
+float SSILVB_WideWeight(float z, float3 n, int2 t, int k)
+{
+    float2 tuv = SSILVB_PixelUV(t * _SSILVB_SLICE_SCALE);
+    float tz = SSILVB_FetchViewZ(tuv, 0.0);
+    // Sky taps never count: what the slice pass left there depends on whether it skipped the sky, and at the
+    // horizon their depth weight is small, not 0.
+    float px = float(k * _SSILVB_SLICE_SCALE);
+    return SSILVB_IsSky(tz, SSILVB_NearPlane) ? 0.0
+         : SSILVB_EdgeWeight(z, n, tz, SSILVB_FetchNormal(tuv))
+           * exp(-px * px / (2.0 * _SSILVB_WIDE_SIGMA * _SSILVB_WIDE_SIGMA));
+}
+
+#if _SSILVB_WIDE
+float4 PS_IndirectRows(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    int2 t = int2(vpos.xy);
+    float2 puv = SSILVB_PixelUV(t * _SSILVB_SLICE_SCALE);
+    float z = SSILVB_FetchViewZ(puv, 0.0);
+    float2 size = float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT);
+    float4 centre = tex2Dlod(sSSILVB_SlicesTex, float4((float2(t) + 0.5) / size, 0.0, 0.0));
+    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+        return float4(centre.rgb, 0.0);
+    float3 n = SSILVB_FetchNormal(puv);
+    float3 sum = 0.0;
+    float sumW = 0.0;
+    [unroll] for (int k = -_SSILVB_WIDE_TAPS; k <= _SSILVB_WIDE_TAPS; k++)
+    {
+        int2 tap = int2(clamp(t.x + k, 0, _SSILVB_SLICE_WIDTH - 1), t.y);
+        float w = SSILVB_WideWeight(z, n, tap, k);
+        sum += w * tex2Dlod(sSSILVB_SlicesTex, float4((float2(tap) + 0.5) / size, 0.0, 0.0)).rgb;
+        sumW += w;
+    }
+    // the row's weight goes with it: the columns weight each row by how much of it lay on the surface
+    return sumW > 1e-4 ? float4(sum / sumW, sumW) : float4(centre.rgb, 0.0);
+}
+#endif
+
 // Denoised: an edge-aware spatial filter guided by depth and normals, at full resolution (and the
-// depth-aware upsample of a half-resolution slice pass).
+// depth-aware upsample of a half-resolution slice pass); indirect light over the wider kernel.
 void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 slices : SV_Target0,
                  out float4 ambient : SV_Target1)
 {
@@ -677,6 +730,21 @@ void PS_Denoised(float4 vpos : SV_Position, float2 uv : TEXCOORD0, out float4 sl
     }
     slices = sumW > 1e-4 ? sumS / sumW : nearS;
     ambient = sumW > 1e-4 ? sumA / sumW : nearA;
+#if _SSILVB_WIDE
+    float3 wideS = 0.0;
+    float wideW = 0.0;
+    [unroll] for (int k = -_SSILVB_WIDE_TAPS; k <= _SSILVB_WIDE_TAPS; k++)
+    {
+        int2 tap = int2(clamp(base.x, 0, _SSILVB_SLICE_WIDTH - 1), clamp(base.y + k, 0, _SSILVB_SLICE_HEIGHT - 1));
+        float4 row = tex2Dlod(sSSILVB_IndirectRowsTex,
+                              float4((float2(tap) + 0.5) / float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT), 0.0, 0.0));
+        float w = SSILVB_WideWeight(z, n, tap, k) * row.a;
+        wideS += w * row.rgb;
+        wideW += w;
+    }
+    if (wideW > 1e-4)
+        slices.rgb = wideS / wideW;
+#endif
 }
 
 // Output: the game's frame with (directional) occlusion applied and the bounce added; or a debug view.
@@ -789,6 +857,9 @@ technique _SSILVB_TECHNIQUE <
         RenderTarget2 = _SSILVB_TEX(_SlicesDebugTex); RenderTarget3 = _SSILVB_TEX(_SlicesSkipsTex);
 #endif
     }
+#if _SSILVB_WIDE
+    pass IndirectRows { VertexShader = SSILVB_VS; PixelShader = PS_IndirectRows; RenderTarget = _SSILVB_TEX(_IndirectRowsTex); }
+#endif
     pass Denoised
     {
         VertexShader = SSILVB_VS; PixelShader = PS_Denoised;

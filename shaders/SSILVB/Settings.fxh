@@ -86,6 +86,15 @@
 #ifndef _SSILVB_OFFSCREEN_EDGE
   #define _SSILVB_OFFSCREEN_EDGE 1
 #endif
+// Indirect light's own denoising kernel (SSILVB.fx, PS_IndirectRows): taps on each side, in slice texels, and its
+// Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). Over 18 bench captures it was tuned
+// on none of, 9 / 6 gave final FLIP 0.0959 against 0.0968 and 12 / 8 the same (README, "Noise").
+#ifndef _SSILVB_WIDE_TAPS
+  #define _SSILVB_WIDE_TAPS 9
+#endif
+#ifndef _SSILVB_WIDE_SIGMA
+  #define _SSILVB_WIDE_SIGMA 6.0
+#endif
 // The skips, 1 (default) | 0 only to measure what each saves: sky pixels; samples after a full mask; the
 // fetches of samples that set no new sector; pixels whose radius covers no other pixel.
 #ifndef _SSILVB_SKIP_SKY
