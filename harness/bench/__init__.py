@@ -13,17 +13,17 @@ import time
 import numpy as np
 
 from ..capture import Capture
+from ..capture.calibrate import view_depth
 from ..gpu import Device
 from ..io import to_linear, to_srgb
-from ..capture.calibrate import view_depth
 from ..metrics import ao_errors, ao_noise, flip, relative_errors, ssim
 from ..run import commit, run_effect
 from .configs import Config, resolve
 
 RECORD_KEYS = ("capture", "config", "technique", "device", "commit", "width", "height", "passes", "total_ms",
                "total_ms_min", "total_ms_max", "error", "skipped")
-ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim", "ambient_share_mae",
-              "albedo_mae")
+ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim",
+              "ambient_share_mae", "albedo_mae")
 SKIP_KEYS = ("sky_pixels", "tiny_radius_pixels", "fullmask_samples", "offscreen_samples", "nonew_samples")
 
 
