@@ -84,6 +84,8 @@ _FAMILIES = [
      "indirect light gathered out to 4 m (the default is 8 m)"),
     ("<q>-indirect-16", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_IndirectRadius": "16"},
      "indirect light gathered out to 16 m"),
+    ("<q>-narrow", ("medium",), DEFAULT_EFFECT, {"_SSILVB_WIDE_TAPS": "0"}, {},
+     "indirect light denoised by the 5 x 5 kernel alone (the default adds its own wider one)"),
     ("<q>-frame-ambient", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_AmbientSource": "2"},
      "directional ambient weighted by the frame's colour in each direction"),
     ("<q>-ambient-sky", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_AmbientLevelSource": "1"},
