@@ -136,6 +136,31 @@ def test_indirect_light_is_normalised(gpu):
             assert (1 - open_).mean() > (1 - s[..., 3][surface]).mean() + 0.01
 
 
+@pytest.mark.parametrize("name", ["demo-room", "holdout-atrium", "colour-room"])
+def test_indirect_kernel_removes_noise_and_keeps_light_and_ao(gpu, name):
+    """Indirect light's own wider kernel (IndirectRows, then Denoised's columns) against the 5 x 5 kernel alone:
+    the indirect error's fine detail (ao_noise's measure, against the reference indirect light) falls by at
+    least 15 % (measured 21-31 %), its mean over the surfaces moves under 1 % (a normalised kernel moves light,
+    it neither makes nor loses it), and AO and the directional ambient are bit-identical (they keep the 5 x 5)."""
+    from harness.capture.calibrate import view_depth
+    from harness.metrics import ao_noise
+    cap = load_capture(REPO / "captures" / name)
+    z = view_depth(cap.depth, cap.reshade_depth, cap.camera["near"])
+    ref = cap.references["indirect"].mean(-1)
+    sigma = cap.references["indirect_sigma"]
+    sigma = sigma.mean(-1) if sigma.ndim == 3 else sigma
+    runs = {taps: run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"_SSILVB_WIDE_TAPS": taps})
+            for taps in ("0", "9")}
+    noise = {t: ao_noise(r.result("indirect").mean(-1), ref, sigma, z) for t, r in runs.items()}
+    assert noise["9"] < 0.85 * noise["0"], noise
+    surface = ref >= 0
+    mean = {t: r.result("indirect")[surface].mean() for t, r in runs.items()}
+    assert abs(mean["9"] - mean["0"]) < 0.01 * mean["0"], mean
+    assert np.array_equal(runs["9"].result("ao"), runs["0"].result("ao"))
+    ambient = "SSILVB_DenoisedAmbientTex"
+    assert np.array_equal(runs["9"].outputs[ambient], runs["0"].outputs[ambient])
+
+
 def test_energy_bound(gpu):
     """Indirect light never exceeds what a fully visible hemisphere of the brightest input colour gives."""
     rng = np.random.default_rng(3)
