@@ -21,7 +21,7 @@
 // for users: SSILVB_FEATURES (0 AO | 1 + directional ambient | 2 + indirect light, default | 3 + specular),
 // SSILVB_HALF_RES (0 | 1), SSILVB_DEPTH_MIPS (1-8, default 5), SSILVB_DEBUG (0 | 1).
 #include "SSILVB/Settings.fxh"
-#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 4
+#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 5
   #error "SSILVB.fx needs the SSILVB/*.fxh headers of its own release: copy the whole SSILVB folder of this release"
 #endif
 #include "SSILVB/Host.fxh"
@@ -293,12 +293,6 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
 // `output = "name:channels ..."` is not a ReShade annotation either: it tells the harness which texture and
 // channels hold each result (AO, indirect light, the skip counters), so it needs no list of SSILVB's textures.
 // (The slice pass's own output, before the denoiser, as noisy_*.)
-// Indirect light's own wider kernel (PS_IndirectRows), where there is indirect light to denoise.
-#if SSILVB_FEATURES >= 2 && _SSILVB_VISIBILITY != 1 && _SSILVB_WIDE_TAPS > 0 && !_SSILVB_FETCH_ONLY
-  #define _SSILVB_WIDE 1
-#else
-  #define _SSILVB_WIDE 0
-#endif
 #if _SSILVB_FETCH_ONLY
   #define _SSILVB_RESULTS "" // the fetch-only twin makes no image
   #define _SSILVB_NOISY_RESULTS ""
@@ -308,6 +302,12 @@ static const int3 SSILVB_QUALITY[4] = { int3(1, 4, 2), int3(2, 6, 3), int3(3, 8,
 #else
   #define _SSILVB_RESULTS "ao:a"
   #define _SSILVB_NOISY_RESULTS "noisy_ao:a"
+#endif
+// Indirect light's own wider kernel (PS_IndirectRows), where there is indirect light to denoise.
+#if SSILVB_FEATURES >= 2 && _SSILVB_VISIBILITY != 1 && _SSILVB_WIDE_TAPS > 0 && !_SSILVB_FETCH_ONLY
+  #define _SSILVB_WIDE 1
+#else
+  #define _SSILVB_WIDE 0
 #endif
 
 // ReShade shares textures of one name between all loaded effects, so each technique names its own (the

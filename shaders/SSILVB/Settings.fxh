@@ -15,9 +15,11 @@
 //   4  directions between the view vector and the projected normal take their own slice angle, in both
 //      representations (samples carry dot(w, V): SSILVB_Sample.cosV); during a slice's march the pixel's normal is
 //      over the slice's projLen and V is made from P (SSILVB_Pixel.invLen).
+//   5  indirect light's own denoising kernel (_SSILVB_WIDE_TAPS, _SSILVB_WIDE_SIGMA; SSILVB_DepthWeight), and the
+//      step jitter's noise of the pixel turned by 90 degrees.
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 4
+#define SSILVB_VERSION 5
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 
@@ -87,8 +89,8 @@
   #define _SSILVB_OFFSCREEN_EDGE 1
 #endif
 // Indirect light's own denoising kernel (SSILVB.fx, PS_IndirectRows): taps on each side, in slice texels, and its
-// Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). Over 18 bench captures it was tuned
-// on none of, 9 / 6 gave final FLIP 0.0959 against 0.0968 and 12 / 8 the same (README, "Noise").
+// Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). On the 18 bench captures its design
+// was not chosen on, 9 / 6 gave final FLIP 0.0959 against 0.0968 without it, and 12 / 8 the same (README, "Noise").
 #ifndef _SSILVB_WIDE_TAPS
   #define _SSILVB_WIDE_TAPS 9
 #endif
