@@ -673,10 +673,9 @@ float4 PS_IndirectRows(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Ta
     int2 t = int2(vpos.xy);
     float2 puv = SSILVB_PixelUV(t * _SSILVB_SLICE_SCALE);
     float z = SSILVB_FetchViewZ(puv, 0.0);
-    float2 size = float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT);
-    float4 centre = tex2Dlod(sSSILVB_SlicesTex, float4((float2(t) + 0.5) / size, 0.0, 0.0));
     if (SSILVB_IsSky(z, SSILVB_NearPlane))
-        return float4(centre.rgb, 0.0);
+        return 0.0; // no weight: no column reads a sky row (SSILVB_WideWeight)
+    float2 size = float2(_SSILVB_SLICE_WIDTH, _SSILVB_SLICE_HEIGHT);
     float3 n = SSILVB_FetchNormal(puv);
     float3 sum = 0.0;
     float sumW = 0.0;
@@ -687,8 +686,9 @@ float4 PS_IndirectRows(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Ta
         sum += w * tex2Dlod(sSSILVB_SlicesTex, float4((float2(tap) + 0.5) / size, 0.0, 0.0)).rgb;
         sumW += w;
     }
-    // the row's weight goes with it: the columns weight each row by how much of it lay on the surface
-    return sumW > 1e-4 ? float4(sum / sumW, sumW) : float4(centre.rgb, 0.0);
+    // The tap k = 0 is this texel's own pixel (weight 1 for a unit normal; the max guards a degenerate one). The
+    // row's weight goes with it: the columns weight each row by how much of it lay on the surface.
+    return float4(sum / max(sumW, 1e-4), sumW);
 }
 #endif
 
