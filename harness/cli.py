@@ -320,6 +320,17 @@ def cmd_capture_crosscheck(a) -> int:
     return 1 if bad else 0
 
 
+def cmd_capture_bounce(a) -> int:
+    from .capture.bounce import bounce, record
+    for folder in a.captures:
+        b = bounce(folder, a.scene, a.spp, a.stride, progress=lambda m: print(m, file=sys.stderr))
+        print(f"{folder}: {b}")
+        if a.write:
+            record(folder, b)
+            print(f"{folder}: recorded under references.indirect.sources in capture.json")
+    return 0
+
+
 def cmd_capture_import(a) -> int:
     from .capture.importers import import_capture
     notes: list = []
@@ -643,6 +654,17 @@ def _add_capture(sub) -> None:
     cc.add_argument("--stride", type=int, default=2, help="check every STRIDE-th pixel in each direction")
     cc.add_argument("--spp", type=int, default=256, help="directions per pixel (the square of an even number)")
     cc.set_defaults(func=cmd_capture_crosscheck)
+    cb = cap.add_parser("bounce", help="split a rendered capture's one bounce of light by where it comes from: "
+                                       "surfaces the frame shows (all a screen-space method can gather), "
+                                       "hidden ones, off screen")
+    cb.add_argument("captures", nargs="+", help="capture folders rendered from captures/scenes/<folder name>.json")
+    cb.add_argument("--scene", help="the scene description (default: captures/scenes/<folder name>.json)")
+    cb.add_argument("--stride", type=int, default=2, help="every STRIDE-th pixel in each direction")
+    cb.add_argument("--spp", type=int, default=64, help="directions per pixel (the square of an even number)")
+    cb.add_argument("--write", action="store_true",
+                    help="record the shares in capture.json (the bench then reports the indirect bias against "
+                         "the visible share)")
+    cb.set_defaults(func=cmd_capture_bounce)
     ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
     sources = "; ".join(f"{name}: {importer.help}" for name, importer in IMPORTERS.items())
     ci.add_argument("source", choices=list(IMPORTERS), help=f"the add-on that saved the files: {sources}")

@@ -66,7 +66,9 @@ def test_cli_writes_json(tmp_path, capsys):
     assert 0 <= recs[0]["error"]["ambient_share_mae"] < 1 and 0 < recs[0]["error"]["albedo_mae"] < 1
     out = capsys.readouterr().out
     row = [c.strip() for c in next(line for line in out.splitlines() if line.startswith("| low |")).split("|")]
-    assert row[5] != "-" and row[9] != "-" and row[10] != "-"  # within-radius indirect bias, the estimates
+    # the medians of the indirect bias (unbounded, against what the frame shows, within radius), the estimates
+    medians = row[5].split(", ")
+    assert medians[0] != "-" and medians[2] != "-" and row[9] != "-" and row[10] != "-"
 
 
 def test_the_configuration_list_is_documented():

@@ -22,8 +22,8 @@ from .configs import Config, resolve
 
 RECORD_KEYS = ("capture", "config", "technique", "device", "commit", "width", "height", "passes", "total_ms",
                "total_ms_min", "total_ms_max", "error", "skipped")
-ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "final_flip", "final_ssim",
-              "ambient_share_mae", "albedo_mae")
+ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "gi_bias_visible", "final_flip",
+              "final_ssim", "ambient_share_mae", "albedo_mae")
 SKIP_KEYS = ("sky_pixels", "tiny_radius_pixels", "fullmask_samples", "offscreen_samples", "nonew_samples")
 
 
@@ -44,6 +44,12 @@ def _errors(cap: Capture, res) -> dict:
     indirect = res.result("indirect")
     if "indirect" in cap.references and indirect is not None:
         err.update(relative_errors(indirect, cap.references["indirect"]))
+        # Against the share of the bounce that surfaces the frame shows (`ssilvb capture bounce --write`):
+        # all any screen-space method can gather, so 0 is that bound, and gi_bias - gi_bias_visible is what
+        # lies off screen or hidden.
+        visible = cap.reference_info["indirect"].get("sources", {}).get("visible")
+        if visible and err["gi_bias"] is not None:
+            err["gi_bias_visible"] = (1.0 + err["gi_bias"]) / visible - 1.0
     if "final" in cap.references and ao is not None:  # an effect that makes an image (not a fetch-only twin)
         ref = cap.references["final"]
         out = res.outputs["final"][..., :3]
@@ -168,8 +174,8 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
     r0 = records[0]
     out = [f"### Means over {len(caps)} captures ({r0['width']}x{r0['height']} first, {r0['device']}, "
            f"commit {r0['commit']})\n",
-           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias within radius (median) | FLIP | FLIP / off | SSIM "
-           "| ambient share MAE | albedo MAE | Slices ms | total ms |",
+           "| config | AO MAE | GI rel. RMSE | GI bias | GI bias (median): unbounded, against what the frame shows, "
+           "within radius | FLIP | FLIP / off | SSIM | ambient share MAE | albedo MAE | Slices ms | total ms |",
            "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     boards = list(dict.fromkeys(b for r in records for b in r.get("modelled", {})))
     if boards:  # modelled GPU time at 1080p (harness.isa.model): the slice pass and the whole technique
@@ -185,7 +191,9 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
         def e(k, rows=rows):
             return mean([r["error"][k] for r in rows])
         near = mean([extras.get((r["capture"], cfg), {}).get("near_bias") for r in rows], statistics.median)
-        out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {_f(near)} "
+        medians = ", ".join(_f(mean([r["error"].get(k) for r in rows], statistics.median), 3)
+                            for k in ("gi_bias", "gi_bias_visible")) + f", {_f(near, 3)}"
+        out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {medians} "
                    f"| {_f(e('final_flip'))} | {_f(_off_ratio(records, rows), 3)} | {_f(e('final_ssim'))} "
                    f"| {_f(e('ambient_share_mae'))} | {_f(e('albedo_mae'))} "
                    f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} "

@@ -44,7 +44,9 @@ RESHADE_DEPTH_KEYS = {
 # annotation `capture = "<key>"`.
 CAMERA_KEYS = {"fov_y_degrees": (1.0, 179.0), "near": (1e-6, 1e6), "far": (1e-6, 1e12)}
 # What a reference's entry in capture.json may say about it
-REFERENCE_ENTRY_KEYS = {"file", "radius", "rays", "quantity", "encoding", "mantissa_bits"}
+REFERENCE_ENTRY_KEYS = {"file", "radius", "rays", "quantity", "encoding", "mantissa_bits", "sources"}
+# indirect.sources (`ssilvb capture bounce`): the bounce's shares by where its first hit lies, and how measured
+BOUNCE_SOURCES = ("visible", "hidden", "offscreen")
 # The values a reference may hold besides -1 (none): AO in [0, 1], light and errors not negative
 REFERENCE_RANGES = {"ao": (0.0, 1.0), "ao_sigma": (0.0, 1.0), "indirect": (0.0, None), "indirect_sigma": (0.0, None),
                     "indirect_near": (0.0, None), "ambient": (0.0, None), "presented_ambient": (0.0, None),
@@ -185,6 +187,9 @@ def _check_metadata(meta, require_camera: bool = True) -> list[str]:
                 p.append(f"references.{name}.file must be a plain file name inside the capture folder")
             elif name == "ao" and not _number_in(ref.get("radius"), 1e-6, 1e6):
                 p.append("references.ao.radius must be a positive number")
+            elif "sources" in ref and (name != "indirect" or _bad_sources(ref["sources"])):
+                p.append(f"references.{name}.sources must be an object of the shares "
+                         f"{', '.join(BOUNCE_SOURCES)} (numbers in [0, 1]), rays and stride, under indirect only")
             elif set(ref) - REFERENCE_ENTRY_KEYS:
                 bad = sorted(set(ref) - REFERENCE_ENTRY_KEYS)[0]
                 p.append(f"references.{name}.{bad} is not a known key ({', '.join(sorted(REFERENCE_ENTRY_KEYS))})")
@@ -192,6 +197,22 @@ def _check_metadata(meta, require_camera: bool = True) -> list[str]:
     if enc not in COLOUR_ENCODINGS:
         p.append(f"colour.encoding must be one of {', '.join(COLOUR_ENCODINGS)}")
     return p
+
+
+def _bad_sources(v) -> bool:
+    if not isinstance(v, dict) or set(v) != {*BOUNCE_SOURCES, "rays", "stride"}:
+        return True
+    return not all(_number_in(v[k], 0.0, 1.0) for k in BOUNCE_SOURCES) or \
+        not all(_number_in(v[k], 1, 1e9) for k in ("rays", "stride"))
+
+
+def write_metadata(folder: str | Path, meta: dict) -> Path:
+    """capture.json replaced atomically by `meta`, checked first: nothing is written if it is not valid."""
+    problems = _check_metadata(meta)
+    path = Path(folder) / "capture.json"
+    if problems:
+        raise CaptureError(f"{path}: " + "; ".join(problems))
+    return write_text(path, json.dumps(meta, indent=2) + "\n")
 
 
 def _number_in(v, lo, hi) -> bool:

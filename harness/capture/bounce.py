@@ -1,0 +1,128 @@
+"""`ssilvb capture bounce CAPTURE`: where a rendered capture's one bounce of light comes from.
+
+The `indirect` reference is the mean, over cosine-distributed directions, of the radiance the game presents at
+the first surface hit (render.py). A screen-space method reads radiance from the frame alone, so of each hit it
+can know only a surface the frame shows. This splits the same bounce, ray by ray, by where its first hit lies:
+- visible: inside the view frustum and the first surface along its own camera ray (the frame shows it);
+- hidden: inside the frustum but behind a surface the frame shows (behind a pillar, the back of a box);
+- off screen: outside the frustum (behind the camera, beyond the screen's edges).
+The visible share is the most of the `indirect` reference that any screen-space gather can reach, whatever
+its sampling and its thickness model; (1 + bias) / visible share - 1 is a method's bias against that bound.
+
+The rays are cosine-distributed alone (no light sampling, which render.py adds for emitters), so emitters are
+found only by the rays that hit them: unbiased, and noisier per pixel, which a mean over the frame does not
+notice. The bounce's total from the same rays is reported next to the reference's mean as a check: the two agree
+within the noise when the capture was rendered from the scene.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import CaptureError
+from . import strata, synth
+from .format import load_capture, read_metadata, write_metadata
+from .render import _game_ao, _Tracer, ensure_mitsuba
+from .scene import SCENE_DIR, load_scene
+from .shading import presented
+
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+SOURCES = ("visible", "hidden", "offscreen")
+
+
+@dataclass
+class Bounce:
+    """Means over a capture's surface pixels of the bounce's luminance from each source, and the reference's."""
+    capture: str
+    spp: int
+    stride: int
+    total: float          # all three sources, from this command's rays
+    reference: float      # the capture's `indirect` reference over the same pixels
+    shares: dict          # source -> its share of `total`
+
+    def __str__(self):
+        s = ", ".join(f"{k} {self.shares[k]:.3f}" for k in SOURCES)
+        return (f"{s} (bounce {self.total:.4f} against the reference's {self.reference:.4f}; {self.spp} "
+                f"directions at one pixel in {self.stride}x{self.stride})")
+
+
+def frame_shows(tr, q: np.ndarray, tan_x: float, tan_y: float, near: float) -> np.ndarray:
+    """Source index (0 visible, 1 hidden, 2 off screen) of view-space points q (M, 3), the camera at the
+    origin looking down +z, x right, y up (synth.rays)."""
+    z = q[:, 2]
+    inside = (z > near) & (np.abs(q[:, 0]) <= tan_x * z) & (np.abs(q[:, 1]) <= tan_y * z)
+    out = np.full(len(q), 2)
+    if inside.any():
+        qi = q[inside]
+        dist = np.linalg.norm(qi, axis=1)
+        # Unoccluded from the camera up to just before the point (a relative margin, as the renderer's 1e-4).
+        seen = tr.visible(np.zeros_like(qi), qi / dist[:, None], dist * (1.0 - 1e-4) - 1e-4)
+        out[inside] = np.where(seen, 0, 1)
+    return out
+
+
+def bounce(capture_path: str | Path, scene_path: str | Path | None = None, spp: int = 64, stride: int = 2,
+           seed: int = 23, progress=None) -> Bounce:
+    capture_path = Path(capture_path)
+    scene_path = Path(scene_path) if scene_path else SCENE_DIR / f"{capture_path.name}.json"
+    if not scene_path.is_file():
+        raise CaptureError(f"{capture_path}: no scene description {scene_path} (pass --scene)")
+    scene = load_scene(scene_path)
+    cap = load_capture(capture_path)
+    if "indirect" not in cap.references:
+        raise CaptureError(f"{capture_path}: has no indirect reference to split")
+    if abs(cap.reference_info["ao"]["radius"] - scene["ao_radius"]) > 1e-6:
+        raise CaptureError(f"{capture_path}: its AO radius differs from {scene_path}'s: not rendered from it")
+    strata.grid_side(spp)
+    mi = ensure_mitsuba()
+    tr = _Tracer(mi, scene["objects"])
+    cam = scene["camera"]
+    tan_y = math.tan(math.radians(cam["fov_y_degrees"]) / 2)
+    tan_x = tan_y * cap.width / cap.height
+    d = synth.rays(cap.width, cap.height, cam["fov_y_degrees"])[::stride, ::stride]
+    ref = cap.references["indirect"][::stride, ::stride]
+    d = d.reshape(-1, 3)
+    ref = ref.reshape(-1, 3)
+    dn = d / np.linalg.norm(d, axis=1, keepdims=True)
+    t, n, _, _ = tr.hit(np.zeros_like(dn), dn)
+    keep = np.isfinite(t) & (ref[:, 0] >= 0)  # the pixels the bench's indirect errors cover
+    if not keep.any():
+        raise CaptureError(f"{capture_path}: no surface pixel has an indirect reference")
+    dn, t, n, ref = dn[keep], t[keep], n[keep], ref[keep]
+    n = np.where((np.einsum("ij,ij->i", n, dn) > 0)[:, None], -n, n)
+    Ps = dn * t[:, None] + n * 1e-4
+    rng = np.random.default_rng(seed)
+    dirs = strata.CosineStrata(n, spp, rng)
+    sums = np.zeros(3)
+    for k in range(spp):
+        w = dirs.direction(k)
+        th, nh, ah, eh = tr.hit(Ps, w)
+        hit = np.isfinite(th)
+        if not hit.any():
+            continue
+        q = Ps[hit] + w[hit] * th[hit, None]
+        nq = np.where((np.einsum("ij,ij->i", nh[hit], w[hit]) > 0)[:, None], -nh[hit], nh[hit])
+        lum = presented(scene, tr.visible, q, nq, ah[hit], eh[hit], _game_ao(scene, tr, q, nq, rng)) @ LUMA
+        src = frame_shows(tr, q, tan_x, tan_y, cam["near"])
+        sums += np.bincount(src, weights=lum, minlength=3)
+        if progress and (k + 1) % max(1, spp // 4) == 0:
+            progress(f"capture bounce {capture_path.name}: {k + 1}/{spp} directions")
+    total = sums.sum()
+    if total <= 0:
+        raise CaptureError(f"{capture_path}: no bounce light reaches any pixel")
+    n_px = len(Ps) * spp
+    return Bounce(capture_path.name, spp, stride, float(total / n_px), float((ref @ LUMA).mean()),
+                  {k: float(v / total) for k, v in zip(SOURCES, sums, strict=True)})
+
+
+def record(capture_path: str | Path, b: Bounce):
+    """Keep the shares in the capture's metadata, under its `indirect` reference (capture.json, atomically):
+    the bench then reports its indirect bias against the visible share too."""
+    folder = Path(capture_path)
+    meta = read_metadata(folder)
+    meta["references"]["indirect"]["sources"] = {
+        **{k: round(v, 4) for k, v in b.shares.items()}, "rays": b.spp, "stride": b.stride}
+    write_metadata(folder, meta)
