@@ -104,6 +104,8 @@ _FAMILIES = [
      "a slice side ends at its last sample on screen (the default takes one more at the screen's edge)"),
     ("<q>-thickness-0.05", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_GROWTH": "0.05"}, {},
      "thickness growing half as fast with distance: max(Thickness, 0.05 z)"),
+    ("<q>-far-bitmask", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FAR_HORIZON": "0"}, {},
+     "samples beyond the AO radius light the sectors of their bitmask only (the default: down to the edge)"),
     ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},
      "samples joined by the thickness test alone"),
     ("<q>-continuity-4", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "4"}, "a steeper continuity slope"),

@@ -19,14 +19,21 @@
 #include "Host.fxh"
 #include "Sampling.fxh"
 
+// Light beyond the AO radius has a mask of its own (_SSILVB_FAR_HORIZON), where there is indirect light.
+#define _SSILVB_LIGHT_MASK (_SSILVB_FAR_HORIZON && SSILVB_FEATURES >= 2)
+
 // A depth further than any sample's: the previous sample of a side's first sample, and of a sample after one
 // outside the search sphere. Nothing connects to it.
 static const float SSILVB_NO_SAMPLE_Z = 1e30;
 
 struct SSILVB_Visibility
 {
-    uint mask;   // occluded within the indirect radius: what indirect light and directional ambient see
+    uint mask;   // occluded within the indirect radius: what directional ambient sees (and indirect light, but
+                 // for _SSILVB_FAR_HORIZON)
     uint aoMask; // occluded within the AO radius (a subset of mask)
+#if _SSILVB_LIGHT_MASK
+    uint litMask; // lit: mask, but beyond the AO radius each sample's horizon (_SSILVB_FAR_HORIZON)
+#endif
     // The side being marched: its sector coordinates' factors (SSILVB_SectorCoord, SSILVB_SectorCoordView).
     float sideA; // a of SSILVB_SectorCoordView
     float sideB; // b of both
@@ -131,6 +138,9 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
     SSILVB_Visibility v;
     v.mask = 0u;
     v.aoMask = 0u;
+#if _SSILVB_LIGHT_MASK
+    v.litMask = 0u;
+#endif
     v.sideA = 1.0 + s.kCos * (s.sinN * s.sinN) - s.kSin * SSILVB_ViewAngleTerm(s.sinN);
     v.sideB = -s.kCos;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
@@ -166,8 +176,8 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
 }
 
 // A sample above the tangent plane: occludes the sectors between its front and back faces, and those between
-// it and the previous sample when both lie on one surface. Returns whether it occludes a sector no earlier
-// sample did; `light` is the weight of its radiance in the slice's indirect light (the newly occluded share).
+// it and the previous sample when both lie on one surface. Returns whether it lights a sector no earlier sample
+// did; `light` is the weight of its radiance in the slice's indirect light (that newly lit share).
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
                           SSILVB_Params prm, out float light)
 {
@@ -202,7 +212,26 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
     uint bits = SSILVB_SectorMask(lo, hi);
+#if _SSILVB_LIGHT_MASK
+    // Beyond the AO radius a sample lights every sector from its front face down to the side's edge, not only
+    // its bitmask's. Below a far sample its bitmask leaves open directions that look behind it, at surfaces the
+    // frame does not show (`ssilvb capture bounce`: a tenth of the bounce, in the median capture); with a thin
+    // bitmask their light came only from farther samples seen past it, and most was lost (the bias of indirect
+    // light at Medium, median over the 26 test-size captures: -0.620 so, -0.514 this way; README, "Indirect
+    // light"). Its own radiance is the estimate of what it hides. Directional ambient still sees the bitmask,
+    // hence a third mask: ambient seeing the horizons, or only the AO radius's bitmask, made the frame worse
+    // (FLIP 0.1379 and 0.1378 against 0.1346, same captures). The horizon's bits without the general
+    // SectorMask: lo = u, hi = 1 on side +1 (bits x..31) and lo = 0, hi = u on side -1 (bits 0..x-1), x found as
+    // SectorMask rounds each end; one shift, where x = 32 must give no bits (a shift by 32 is undefined). On
+    // RDNA2 9 VALU per sample and the mask's register: 88 VGPRs against 80, 10 waves per SIMD against 12.
+    uint x = uint(uF * 32.0 + (smp.side > 0.0 ? _SSILVB_SECTOR_COVER : 1.0 - _SSILVB_SECTOR_COVER));
+    uint above = x < 32u ? 0xFFFFFFFFu << x : 0u;
+    uint lit = smp.near ? bits : (smp.side > 0.0 ? above : ~above);
+    uint newBits = lit & ~v.litMask;
+    v.litMask |= lit;
+#else
     uint newBits = bits & ~v.mask;
+#endif
     light = float(SSILVB_CountBits(newBits)) / 32.0;
     v.mask |= bits;
     if (smp.near)

@@ -19,7 +19,7 @@
 //      step jitter's noise of the pixel turned by 90 degrees.
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 5
+#define SSILVB_VERSION 6
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 
@@ -73,6 +73,13 @@
 // With _SSILVB_THICKNESS_MODEL 1: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
 #ifndef _SSILVB_THICKNESS_GROWTH
   #define _SSILVB_THICKNESS_GROWTH 0.1
+#endif
+// What a far sample (beyond the AO radius: indirect light only) lights: 1 every sector from its front face down
+// to the slice's edge, as a horizon does (default; the sectors its own bitmask leaves open below it look at
+// what it hides, of which the frame shows nothing) | 0 the sectors of its bitmask, as a near sample. Directional
+// ambient sees the bitmask either way.
+#ifndef _SSILVB_FAR_HORIZON
+  #define _SSILVB_FAR_HORIZON 1
 #endif
 // What a far sample reads as depth: 1 full-resolution depth at the centre of the coarse texel (of the
 // SSILVB_DEPTH_MIPS levels) it falls in (default: a real surface; neighbouring pixels' samples still share an
