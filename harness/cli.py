@@ -321,13 +321,30 @@ def cmd_capture_crosscheck(a) -> int:
 
 
 def cmd_capture_bounce(a) -> int:
-    from .capture.bounce import bounce, record
+    from .capture.bounce import bounce, plot, read_records, record, recorded
+    if a.recorded and a.write:
+        raise HarnessError("capture bounce: --recorded reads what --write records; pass one of them")
+    if a.bench and not a.plot:
+        raise HarnessError("capture bounce: --bench marks configurations on the --plot")
+    records = read_records(a.bench) if a.bench else None  # checked before minutes of tracing
+    marked = a.configs.split(",") if a.configs else []
+    missing = [c for c in marked if not any(r["config"] == c for r in records or [])]
+    if missing:
+        raise HarnessError(f"capture bounce: {', '.join(missing)}: not in {a.bench or 'the records (--bench)'}")
+    found = []
     for folder in a.captures:
-        b = bounce(folder, a.scene, a.spp, a.stride, progress=lambda m: print(m, file=sys.stderr))
+        if a.recorded:
+            b = recorded(folder)
+        else:
+            b = bounce(folder, a.scene, a.spp, a.stride, progress=lambda m: print(m, file=sys.stderr))
+        found.append(b)
         print(f"{folder}: {b}")
         if a.write:
             record(folder, b)
             print(f"{folder}: recorded under references.indirect.sources in capture.json")
+    if a.plot:
+        plot(found, a.plot, records, marked)
+        print(f"capture bounce: wrote {a.plot}")
     return 0
 
 
@@ -664,6 +681,11 @@ def _add_capture(sub) -> None:
     cb.add_argument("--write", action="store_true",
                     help="record the shares in capture.json (the bench then reports the indirect bias against "
                          "the visible share)")
+    cb.add_argument("--recorded", action="store_true", help="use the shares capture.json records (no tracing)")
+    cb.add_argument("--plot", metavar="FILE.png", help="a bar per capture, split by source")
+    cb.add_argument("--bench", metavar="RECORDS.json",
+                    help="`ssilvb bench --json` records: mark what each of --configs gathers on the plot")
+    cb.add_argument("--configs", help="comma-separated configurations of --bench to mark")
     cb.set_defaults(func=cmd_capture_bounce)
     ci = cap.add_parser("import", help="make a capture from a ReShade add-on's saved frame")
     sources = "; ".join(f"{name}: {importer.help}" for name, importer in IMPORTERS.items())

@@ -45,8 +45,9 @@ class Bounce:
 
     def __str__(self):
         s = ", ".join(f"{k} {self.shares[k]:.3f}" for k in SOURCES)
-        return (f"{s} (bounce {self.total:.4f} against the reference's {self.reference:.4f}; {self.spp} "
-                f"directions at one pixel in {self.stride}x{self.stride})")
+        total = "recorded" if np.isnan(self.total) else f"bounce {self.total:.4f} against the reference's " \
+                                                         f"{self.reference:.4f}"
+        return f"{s} ({total}; {self.spp} directions at one pixel in {self.stride}x{self.stride})"
 
 
 def frame_shows(tr, q: np.ndarray, tan_x: float, tan_y: float, near: float) -> np.ndarray:
@@ -126,3 +127,73 @@ def record(capture_path: str | Path, b: Bounce):
     meta["references"]["indirect"]["sources"] = {
         **{k: round(v, 4) for k, v in b.shares.items()}, "rays": b.spp, "stride": b.stride}
     write_metadata(folder, meta)
+
+
+def recorded(capture_path: str | Path) -> Bounce:
+    """The shares a capture holds (`record`), without tracing anything."""
+    cap = load_capture(capture_path)
+    src = cap.reference_info.get("indirect", {}).get("sources")
+    if not src:
+        raise CaptureError(f"{capture_path}: capture.json records no bounce sources (run `ssilvb capture bounce "
+                           f"--write {capture_path}` first)")
+    ref = cap.references["indirect"]
+    mask = ref[..., 0] >= 0
+    return Bounce(Path(capture_path).name, src["rays"], src["stride"], float("nan"),
+                  float((ref[mask] @ LUMA).mean()), {k: src[k] for k in SOURCES})
+
+
+def read_records(path: str | Path) -> list[dict]:
+    """Bench records (`ssilvb bench --json`), checked for what the plot reads; CaptureError names the file."""
+    import json
+    path = Path(path)
+    try:
+        recs = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise CaptureError(f"{path}: cannot be read ({e.strerror})") from None
+    except (ValueError, UnicodeDecodeError) as e:
+        raise CaptureError(f"{path}: not valid JSON ({e})") from None
+    if not isinstance(recs, list) or not all(isinstance(r, dict) and isinstance(r.get("capture"), str)
+                                             and isinstance(r.get("config"), str)
+                                             and isinstance(r.get("error"), dict) for r in recs):
+        raise CaptureError(f"{path}: not bench records (a list of objects with capture, config and error)")
+    return recs
+
+
+def plot(bounces: list[Bounce], path, records: list[dict] | None = None, configs: list[str] | None = None):
+    """One bar per capture, the bounce split by source (visible at the bottom: the most a screen-space method
+    can gather), and per configuration of `records` (bench records) the share it gathers, 1 + its indirect
+    bias, as a marker: on the visible bar's top is the bound."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from ..io import atomic_write
+    order = sorted(bounces, key=lambda b: b.shares["visible"])
+    x = np.arange(len(order))
+    fig, ax = plt.subplots(figsize=(max(7.0, 0.36 * len(order) + 2), 4.2), dpi=110)
+    bottom = np.zeros(len(order))
+    colours = {"visible": "#4c9a5a", "hidden": "#d9a441", "offscreen": "#b8b8b8"}
+    labels = {"visible": "from surfaces the frame shows", "hidden": "from surfaces hidden behind them",
+              "offscreen": "from off screen"}
+    for k in SOURCES:
+        v = np.array([b.shares[k] for b in order])
+        ax.bar(x, v, 0.75, bottom=bottom, color=colours[k], label=labels[k])
+        bottom += v
+    markers = "ovs^D"
+    for i, cfg in enumerate(configs or []):
+        got = {r["capture"]: r["error"]["gi_bias"] for r in records or []
+               if r["config"] == cfg and r["error"].get("gi_bias") is not None}
+        xs = [j for j, b in enumerate(order) if b.capture in got]
+        if xs:
+            ax.scatter(xs, [1 + got[order[j].capture] for j in xs], marker=markers[i % len(markers)], s=26,
+                       color=f"C{i}", edgecolor="black", linewidth=0.5, zorder=3,
+                       label=f"{cfg}: gathered (1 + indirect bias)")
+    ax.set_xticks(x, [b.capture for b in order], rotation=60, ha="right", fontsize=8)
+    ax.set_ylim(0, 1.3)
+    ax.set_ylabel("share of the one-bounce reference")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.set_title("Where one bounce of light comes from, and what screen-space gathering finds", fontsize=10)
+    fig.tight_layout()
+    atomic_write(path, lambda tmp: fig.savefig(tmp))
+    plt.close(fig)

@@ -106,3 +106,25 @@ def test_a_capture_without_its_scene_is_refused(tmp_path):
     with pytest.raises(CaptureError, match="no scene description"):
         bounce(folder, tmp_path / "missing.json")
     assert np.isfinite(load_capture(folder).references["indirect"]).all()
+
+
+def test_the_plot_from_recorded_shares_and_bench_records(tmp_path, capsys):
+    from harness.cli import main
+    b, folder = _split(tmp_path, "shown", SLAB)
+    record(folder, b)
+    recs = tmp_path / "bench.json"
+    recs.write_text(json.dumps([{"capture": "shown", "config": "medium", "error": {"gi_bias": -0.4}}]))
+    png = tmp_path / "bounce.png"
+    assert main(["capture", "bounce", "--recorded", str(folder), "--plot", str(png), "--bench", str(recs),
+                 "--configs", "medium"]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG" and "visible 0.99" in capsys.readouterr().out
+    # a configuration the records lack, and records that are not bench records, name the problem
+    assert main(["capture", "bounce", "--recorded", str(folder), "--plot", str(png), "--bench", str(recs),
+                 "--configs", "ultra"]) != 0
+    assert "ultra: not in" in capsys.readouterr().err
+    recs.write_text("{}")
+    assert main(["capture", "bounce", "--recorded", str(folder), "--plot", str(png), "--bench", str(recs)]) != 0
+    assert "not bench records" in capsys.readouterr().err
+    fresh, _ = _capture(tmp_path, "unrecorded", SLAB)
+    assert main(["capture", "bounce", "--recorded", str(fresh)]) != 0
+    assert "records no bounce sources" in capsys.readouterr().err
