@@ -133,7 +133,7 @@ uniform float SSILVB_IndirectRadius <
                  "to it), in metres when the camera settings are right. Below the occlusion radius it is the\n"
                  "occlusion radius. Light from surfaces beyond it stays the game's own ambient light.";
     ui_category = "Sampling";
-> = 8.0;
+> = 10.0; // README, "Where the bounce comes from": 8 m left the median indirect bias at -0.51
 
 uniform float SSILVB_Radius <
     ui_type = "drag"; ui_min = 0.05; ui_max = 50.0; ui_step = 0.01; ui_units = " m";
