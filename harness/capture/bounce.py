@@ -189,10 +189,10 @@ def plot(bounces: list[Bounce], path, records: list[dict] | None = None, configs
                        color=f"C{i}", edgecolor="black", linewidth=0.5, zorder=3,
                        label=f"{cfg}: gathered (1 + indirect bias)")
     ax.set_xticks(x, [b.capture for b in order], rotation=60, ha="right", fontsize=8)
-    ax.set_ylim(0, 1.3)
+    ax.set_ylim(0, 1.55)  # the legend above the bars (a marker above 1 over-counts)
     ax.set_ylabel("share of the one-bounce reference")
     ax.axhline(1.0, color="grey", lw=0.8)
-    ax.legend(fontsize=7, loc="upper left", ncol=2)
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
     ax.set_title("Where one bounce of light comes from, and what screen-space gathering finds", fontsize=10)
     fig.tight_layout()
     atomic_write(path, lambda tmp: fig.savefig(tmp))

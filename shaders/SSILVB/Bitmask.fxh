@@ -217,8 +217,8 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // its bitmask's. Below a far sample its bitmask leaves open directions that look behind it, at surfaces the
     // frame does not show (`ssilvb capture bounce`: a tenth of the bounce, in the median capture); with a thin
     // bitmask their light came only from farther samples seen past it, and most was lost (the bias of indirect
-    // light at Medium, median over the 26 test-size captures: -0.620 so, -0.514 this way; README, "Indirect
-    // light"). Its own radiance is the estimate of what it hides. Directional ambient still sees the bitmask,
+    // light at Medium, 8 m radius, median over the 26 test-size captures: -0.620 so, -0.514 this way; README,
+    // "Where the bounce comes from"). Its own radiance is the estimate of what it hides. Directional ambient still sees the bitmask,
     // hence a third mask: ambient seeing the horizons, or only the AO radius's bitmask, made the frame worse
     // (FLIP 0.1379 and 0.1378 against 0.1346, same captures). The horizon's bits without the general
     // SectorMask: lo = u, hi = 1 on side +1 (bits x..31) and lo = 0, hi = u on side -1 (bits 0..x-1), x found as
