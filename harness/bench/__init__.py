@@ -44,9 +44,8 @@ def _errors(cap: Capture, res) -> dict:
     indirect = res.result("indirect")
     if "indirect" in cap.references and indirect is not None:
         err.update(relative_errors(indirect, cap.references["indirect"]))
-        # Against the share of the bounce that surfaces the frame shows (`ssilvb capture bounce --write`):
-        # all any screen-space method can gather, so 0 is that bound, and gi_bias - gi_bias_visible is what
-        # lies off screen or hidden.
+        # Against the share of the bounce that surfaces the frame shows (`ssilvb capture bounce --write`): all
+        # any screen-space method can gather, so 0 is that bound.
         visible = cap.reference_info["indirect"].get("sources", {}).get("visible")
         if visible and err["gi_bias"] is not None:
             err["gi_bias_visible"] = (1.0 + err["gi_bias"]) / visible - 1.0

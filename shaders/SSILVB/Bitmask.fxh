@@ -216,14 +216,14 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // Beyond the AO radius a sample lights every sector from its front face down to the side's edge, not only
     // its bitmask's. Below a far sample its bitmask leaves open directions that look behind it, at surfaces the
     // frame does not show (`ssilvb capture bounce`: a tenth of the bounce, in the median capture); with a thin
-    // bitmask their light came only from farther samples seen past it, and most was lost (the bias of indirect
-    // light at Medium, 8 m radius, median over the 26 test-size captures: -0.620 so, -0.514 this way; README,
-    // "Where the bounce comes from"). Its own radiance is the estimate of what it hides. Directional ambient still sees the bitmask,
-    // hence a third mask: ambient seeing the horizons, or only the AO radius's bitmask, made the frame worse
-    // (FLIP 0.1379 and 0.1378 against 0.1346, same captures). The horizon's bits without the general
-    // SectorMask: lo = u, hi = 1 on side +1 (bits x..31) and lo = 0, hi = u on side -1 (bits 0..x-1), x found as
-    // SectorMask rounds each end; one shift, where x = 32 must give no bits (a shift by 32 is undefined). On
-    // RDNA2 9 VALU per sample and the mask's register: 88 VGPRs against 80, 10 waves per SIMD against 12.
+    // bitmask their light came only from farther samples seen past it, and most was lost (the median bias of
+    // indirect light at Medium over the 26 bench captures, 8 m radius: -0.622 so, -0.509 this way; README, "Where
+    // the bounce comes from"). Its own radiance is the estimate of what it hides. Directional ambient still sees
+    // the bitmask, hence a third mask: ambient seeing the horizons, or only the AO radius's bitmask, made the
+    // frame worse (tried, not kept). The horizon's bits without the general SectorMask: lo = u, hi = 1 on side
+    // +1 (bits x..31) and lo = 0, hi = u on side -1 (bits 0..x-1), x found as SectorMask rounds each end; one
+    // shift, where x = 32 must give no bits (a shift by 32 is undefined). On RDNA2 9 VALU per sample and the
+    // mask's register: 88 VGPRs against 80, 10 waves per SIMD against 12.
     uint x = uint(uF * 32.0 + (smp.side > 0.0 ? _SSILVB_SECTOR_COVER : 1.0 - _SSILVB_SECTOR_COVER));
     uint above = x < 32u ? 0xFFFFFFFFu << x : 0u;
     uint lit = smp.near ? bits : (smp.side > 0.0 ? above : ~above);

@@ -8,16 +8,10 @@
 static const float SSILVB_DENOISE_DEPTH_SIGMA = 0.02;
 static const float SSILVB_DENOISE_NORMAL_POWER = 16.0;
 
-// By view depth alone.
-float SSILVB_DepthWeight(float zCenter, float zTap)
-{
-    float dz = abs(zTap - zCenter) / (zCenter * SSILVB_DENOISE_DEPTH_SIGMA);
-    return exp(-dz * dz);
-}
-
 float SSILVB_EdgeWeight(float zCenter, float3 nCenter, float zTap, float3 nTap)
 {
-    return SSILVB_DepthWeight(zCenter, zTap) * pow(saturate(dot(nCenter, nTap)), SSILVB_DENOISE_NORMAL_POWER);
+    float dz = abs(zTap - zCenter) / (zCenter * SSILVB_DENOISE_DEPTH_SIGMA);
+    return exp(-dz * dz) * pow(saturate(dot(nCenter, nTap)), SSILVB_DENOISE_NORMAL_POWER);
 }
 
 #endif // _SSILVB_DENOISE_FXH

@@ -15,8 +15,10 @@
 //   4  directions between the view vector and the projected normal take their own slice angle, in both
 //      representations (samples carry dot(w, V): SSILVB_Sample.cosV); during a slice's march the pixel's normal is
 //      over the slice's projLen and V is made from P (SSILVB_Pixel.invLen).
-//   5  indirect light's own denoising kernel (_SSILVB_WIDE_TAPS, _SSILVB_WIDE_SIGMA; SSILVB_DepthWeight), and the
-//      step jitter's noise of the pixel turned by 90 degrees.
+//   5  indirect light's own denoising kernel (_SSILVB_WIDE_TAPS, _SSILVB_WIDE_SIGMA), and the step jitter's noise of
+//      the pixel turned by 90 degrees.
+//   6  far samples light every sector down to the slice's edge (_SSILVB_FAR_HORIZON: a third mask per slice,
+//      SSILVB_Visibility.litMask).
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
 #define SSILVB_VERSION 6
