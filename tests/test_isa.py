@@ -73,22 +73,24 @@ def test_an_unknown_family_is_refused():
 # and GTAO's 105 -> 111 (which reads dot(w, V) only for it); the radii squared once per pixel, not per sample, and
 # the elevation clamped to [0, 1] (free) rather than [-1, 1], which made the horizons' own clamp redundant, then
 # made them 148 and 108. Far samples lighting down to the edge (_SSILVB_FAR_HORIZON, a mask of lit sectors of its
-# own) made the default 176 -> 185 on navi21 (1.22 x HBIL) and 190 -> 198 on vega10 (1.25), AO alone unchanged.
+# own) made the default 176 -> 185 on navi21 (1.22 x HBIL) and 190 -> 198 on vega10 (1.25), AO alone unchanged;
+# adding each sample's light to the pixel's sum, weighted by its slice, in place of a per-slice sum (3 registers
+# fewer through the march) made them 186 / 153 and 201 / 160.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
 RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.23},
           "vega10": {("ao-medium", "gtao-medium"): 1.43, ("medium", "hbil-medium"): 1.26}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 187}, "vega10": {"ao-medium": 159, "medium": 200}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 188}, "vega10": {"ao-medium": 159, "medium": 203}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
-# (the source is a uniform): measured 293 on navi21, 297 on vega10 (279 and 277 before the normal and V were made
-# again per slice to free the march's registers), where the directional ambient's per-slice bisection made it
-# 891 and its lookups from the direction alone 459.
-SLICE_BODY_VALU = {"navi21": {"medium": 296}, "vega10": {"medium": 300}}
+# (the source is a uniform): measured 289 on navi21, 292 on vega10 (279 and 277 before the normal and V were made
+# again per slice to free the march's registers, 293 and 297 before the light was summed per sample), where the
+# directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459.
+SLICE_BODY_VALU = {"navi21": {"medium": 291}, "vega10": {"medium": 294}}
 # Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 24 / 12, vega10 7 / 3): not below today's,
 # and at least the baseline's in the same call (the issue's target) where that holds: on vega10 AO alone is a wave
-# behind GTAO (40 VGPRs against 36, 6 waves against 7), and on navi21 the default two behind HBIL (88 VGPRs against
-# 80, 10 waves against 12: the mask of lit sectors), open parts of the issue.
-MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 10}, "vega10": {"ao-medium": 6, "medium": 3}}
-WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium")],
+# behind GTAO (40 VGPRs against 36, 6 waves against 7), an open part of the issue. (On navi21 the default was two
+# behind HBIL with the mask of lit sectors, 88 VGPRs against 80, until the light was summed per sample: 80 and 12.)
+MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 12}, "vega10": {"ao-medium": 6, "medium": 3}}
+WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")],
                      "vega10": [("medium", "hbil-medium")]}
 
 

@@ -223,7 +223,8 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // frame worse (tried, not kept). The horizon's bits without the general SectorMask: lo = u, hi = 1 on side
     // +1 (bits x..31) and lo = 0, hi = u on side -1 (bits 0..x-1), x found as SectorMask rounds each end; one
     // shift, where x = 32 must give no bits (a shift by 32 is undefined). On RDNA2 9 VALU per sample and the
-    // mask's register: 88 VGPRs against 80, 10 waves per SIMD against 12.
+    // mask's register (88 VGPRs against 80, 10 waves per SIMD against 12, until the light was summed per sample:
+    // SSILVB_Gather).
     uint x = uint(uF * 32.0 + (smp.side > 0.0 ? _SSILVB_SECTOR_COVER : 1.0 - _SSILVB_SECTOR_COVER));
     uint above = x < 32u ? 0xFFFFFFFFu << x : 0u;
     uint lit = smp.near ? bits : (smp.side > 0.0 ? above : ~above);

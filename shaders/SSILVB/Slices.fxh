@@ -87,9 +87,11 @@ float SSILVB_GGX(float NdotH, float alpha)
 }
 
 // One depth sample at `suv` (a texel centre of depth mip `lod`), `dist` pixels along side `sgn` of slice s: what it
-// occludes, and the light it brings (gi, spec). Returns whether the slice is now fully occluded.
+// occludes, and the light it brings: added to the pixel's sum `gi` with the slice's weight w, and to the slice's
+// own `spec`. Returns whether the slice is now fully occluded.
 bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
-                   SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn)
+                   SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn,
+                   float w)
 {
     SSILVB_Sample smp;
     smp.position = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
@@ -134,7 +136,9 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     {
         float facing = SSILVB_Facing(SSILVB_FetchNormal(suv), smp.w);
         float3 L = SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist)) * facing;
-        gi += light * L;
+        // Into the pixel's sum, not a slice's: a per-slice sum was 3 registers more through the march, and on
+        // RDNA2 2 waves per SIMD fewer (88 VGPRs against 80 at default features), for 1 VALU per lit sample.
+        gi += (w * light) * L;
   #if SSILVB_FEATURES >= 3
         float alpha = max(prm.roughness * prm.roughness, 0.02);
         spec += light * L * SSILVB_GGX(saturate(s.projLen * dot(px.N, normalize(px.V + smp.w))), alpha);
@@ -155,7 +159,7 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 // radius (both in pixels), each sample read at the centre of its depth texel.
 void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
                        inout float fetched, SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 uv,
-                       float jitter, SSILVB_Steps st)
+                       float jitter, SSILVB_Steps st, float w)
 {
     int steps = prm.steps + prm.farSteps; // per side
     bool full = false;
@@ -199,7 +203,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #if _SSILVB_FETCH_ONLY
             SSILVB_FetchOnly(fetched, suv, lod, SSILVB_RadianceLod(dist));
 #else
-            if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn))
+            if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn, w))
             {
                 full = true;
                 // (after the edge sample this side's rest is counted off screen already)
@@ -306,13 +310,12 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         px.N *= s.invProjLen;
         float w = s.projLen * s.mass;
         wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
-        float3 gi = 0.0, spec = 0.0;
+        float3 spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
-        SSILVB_MarchSlice(vis, gi, spec, count, fetched, s, px, prm, uv, noise.y, st);
+        SSILVB_MarchSlice(vis, giSum, spec, count, fetched, s, px, prm, uv, noise.y, st, w);
         float sliceAO = SSILVB_VisibilityAO(vis, s);
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
-        giSum += w * gi;
 #if SSILVB_FEATURES >= 1
         float3 amb, open;
         float specNorm;
