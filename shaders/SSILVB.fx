@@ -228,6 +228,7 @@ uniform float SSILVB_IndirectStrength <
     ui_tooltip = "Scale of the diffuse bounce. 1 is the physically normalised bounce, with the frame's\n"
                  "colour standing for surface albedo.";
     ui_category = "Lighting";
+    output = "without_bounce:0"; // the frame with this at 0: the bench splits what the composite did by it
 > = 1.0;
 
 uniform int SSILVB_AmbientSource <

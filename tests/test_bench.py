@@ -71,6 +71,22 @@ def test_cli_writes_json(tmp_path, capsys):
     assert medians[0] != "-" and medians[2] != "-" and row[9] != "-" and row[10] != "-"
 
 
+def test_the_frame_is_split_into_light_removed_and_bounce_added():
+    """frame_removed and frame_added come from the effect's frame without its bounce (the declared view
+    "without_bounce"): the untouched frame removes and adds nothing, and twice the bounce's strength adds twice
+    the light and removes the same."""
+    cap = load_capture(REPO / "captures" / "box-corner")
+    configs = bench.resolve(["off", "low", "shaders/SSILVB.fx?SSILVB_Quality=0,SSILVB_IndirectStrength=2.0"])
+    recs = bench.run_bench([cap], configs, repeat=1, progress=lambda s: None)
+    off, low, twice = (r["error"] for r in recs)
+    assert abs(off["frame_removed"]) < 1e-3 and off["frame_added"] == 0.0
+    # In this closed corner the truth takes away three quarters of the frame's ambient light (the walls reach
+    # beyond any radius) and adds a bounce; the effect finds part of each.
+    assert 0.05 < low["frame_removed"] < 1.0 and 0.1 < low["frame_added"] < 1.0
+    assert twice["frame_removed"] == pytest.approx(low["frame_removed"], rel=1e-4)
+    assert twice["frame_added"] == pytest.approx(2 * low["frame_added"], rel=0.01)
+
+
 def test_the_configuration_list_is_documented():
     """Every configuration says what it measures, `bench --list` prints them, and README.md's list is the one
     `python -m harness.bench.configs` generates."""
@@ -156,7 +172,8 @@ def test_an_interrupted_bench_keeps_its_records_and_resumes(tmp_path, capsys, mo
 
     def interrupt_second(cap, effect, preset, defines, uniforms, *a, **k):
         calls.append(uniforms)
-        if len(calls) > 4:  # the first record (its run, the skip counters, the two estimate views), then stop
+        if len(calls) > 5:  # the first record (its run, the skip counters, the two estimate views, the frame
+            # without its bounce), then stop
             raise KeyboardInterrupt
         return real(cap, effect, preset, defines, uniforms, *a, **k)
     monkeypatch.setattr(bench, "run_effect", interrupt_second)

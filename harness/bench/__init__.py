@@ -23,7 +23,7 @@ from .configs import Config, resolve
 RECORD_KEYS = ("capture", "config", "technique", "device", "commit", "width", "height", "passes", "total_ms",
                "total_ms_min", "total_ms_max", "error", "skipped")
 ERROR_KEYS = ("ao_mae", "ao_rmse", "ao_noise", "gi_rel_rmse", "gi_bias", "gi_bias_visible", "final_flip",
-              "final_ssim", "ambient_share_mae", "albedo_mae")
+              "final_ssim", "ambient_share_mae", "albedo_mae", "frame_removed", "frame_added")
 SKIP_KEYS = ("sky_pixels", "tiny_radius_pixels", "fullmask_samples", "offscreen_samples", "nonew_samples")
 
 
@@ -85,6 +85,32 @@ def _estimates(cap: Capture, cfg: Config, dev: Device, res, cache: dict) -> dict
     return cache[key]
 
 
+def _frame_terms(cap: Capture, cfg: Config, dev: Device, res) -> dict:
+    """What the composite did to the frame, split in two and each against the truth's, as ratios of summed
+    luminance over the pixels with a surface: `frame_removed`, the light it took away (the presented colour less
+    the frame it makes without the bounce, the effect's declared view "without_bounce") over the ambient light the
+    truth takes away (`presented_ambient` - `ambient`); `frame_added`, the bounce (its frame less that one) over
+    the truth's (`albedo` x `indirect`). Below 1: too little; the frame's error is their balance. One untimed
+    run, at the configuration's quality (the bounce depends on it)."""
+    refs = cap.references
+    if "without_bounce" not in res.views or res.outputs.get("final") is None or \
+            not {"presented_ambient", "ambient", "albedo", "indirect"} <= set(refs):
+        return {}
+    uniform, value = res.views["without_bounce"]
+    bare = run_effect(cap, cfg.effect, cfg.preset, cfg.defines, {**cfg.uniforms, uniform: str(value)}, dev,
+                      repeat=1, warmup=0, technique=cfg.technique_name)
+    surface = refs["albedo"][..., 0] >= 0
+    luma = np.array([0.2126, 0.7152, 0.0722])
+    frame, out, out0 = (_linear(cap, x[..., :3])[surface] @ luma
+                        for x in (cap.colour, res.outputs["final"], bare.outputs["final"]))
+    removed = (refs["presented_ambient"] - refs["ambient"])[surface] @ luma
+    added = (refs["albedo"] * refs["indirect"])[surface] @ luma
+
+    def ratio(a, b):
+        return float(a.sum() / b.sum()) if b.sum() > 1e-6 * surface.sum() else None
+    return {"frame_removed": ratio(frame - out0, removed), "frame_added": ratio(out - out0, added)}
+
+
 def _skipped(cap: Capture, cfg: Config, dev: Device) -> dict:
     """Fractions skipped by each skip path, from the counters the effect declares when compiled with
     SSILVB_DEBUG 1 (a fetch-only twin skips only the sky: its other counters stay 0)."""
@@ -137,6 +163,7 @@ def run_bench(captures: list[Capture], configs: list[Config], repeat: int = 5, d
                     "skipped": _skipped(cap, cfg, dev) if skips else {},
                 }
                 rec["error"].update(_estimates(cap, cfg, dev, res, cache) if skips else {})
+                rec["error"].update(_frame_terms(cap, cfg, dev, res) if skips else {})
                 records.append(rec)
                 if extras is not None:
                     extras[(cap.name, cfg.name)] = _near(cap, res)
@@ -174,8 +201,9 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
     out = [f"### Means over {len(caps)} captures ({r0['width']}x{r0['height']} first, {r0['device']}, "
            f"commit {r0['commit']})\n",
            "| config | AO MAE | GI rel. RMSE | GI bias | GI bias (median): unbounded, against what the frame shows, "
-           "within radius | FLIP | FLIP / off | SSIM | ambient share MAE | albedo MAE | Slices ms | total ms |",
-           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+           "within radius | FLIP | FLIP / off | SSIM | ambient share MAE | albedo MAE | frame (median): light "
+           "removed, bounce added, of the truth's | Slices ms | total ms |",
+           "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     boards = list(dict.fromkeys(b for r in records for b in r.get("modelled", {})))
     if boards:  # modelled GPU time at 1080p (harness.isa.model): the slice pass and the whole technique
         out[1] += "".join(f" {b} Slices ms (model) | {b} total ms (model) |" for b in boards)
@@ -192,9 +220,11 @@ def summary(records: list[dict], extras: dict | None = None) -> str:
         near = mean([extras.get((r["capture"], cfg), {}).get("near_bias") for r in rows], statistics.median)
         medians = ", ".join(_f(mean([r["error"].get(k) for r in rows], statistics.median), 3)
                             for k in ("gi_bias", "gi_bias_visible")) + f", {_f(near, 3)}"
+        terms = ", ".join(_f(mean([r["error"].get(k) for r in rows], statistics.median), 3)
+                          for k in ("frame_removed", "frame_added"))
         out.append(f"| {cfg} | {_f(e('ao_mae'))} | {_f(e('gi_rel_rmse'))} | {_f(e('gi_bias'))} | {medians} "
                    f"| {_f(e('final_flip'))} | {_f(_off_ratio(records, rows), 3)} | {_f(e('final_ssim'))} "
-                   f"| {_f(e('ambient_share_mae'))} | {_f(e('albedo_mae'))} "
+                   f"| {_f(e('ambient_share_mae'))} | {_f(e('albedo_mae'))} | {terms} "
                    f"| {mean([r['passes'].get('Slices') for r in rows]):.2f} "
                    f"| {mean([r['total_ms'] for r in rows]):.2f} |"
                    + "".join(f" {_f(mean([r['modelled'][b]['slices_ms'] for r in rows if 'modelled' in r]), 3)} "
@@ -216,8 +246,8 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
         out.append(f"### {cap} ({r0['width']}x{r0['height']}, {r0['device']}, commit {r0['commit']})\n")
         out.append("| config | total ms (min-max) | Slices ms | AO MAE | AO RMSE | GI rel. RMSE | GI bias "
                    "| GI within radius: rel. RMSE, bias | FLIP | FLIP / off | SSIM | ambient share MAE | albedo MAE "
-                   "| skipped |")
-        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+                   "| frame: light removed, bounce added, of the truth's | skipped |")
+        out.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
         for r in rows:
             e = r["error"]
             sk = ", ".join(f"{k} {v:.3f}" for k, v in r["skipped"].items() if v > 0)
@@ -227,7 +257,8 @@ def markdown(records: list[dict], extras: dict | None = None) -> str:
                        f"| {r['passes'].get('Slices', float('nan')):.2f} | {_f(e['ao_mae'])} | {_f(e['ao_rmse'])} "
                        f"| {_f(e['gi_rel_rmse'])} | {_f(e['gi_bias'])} | {near} | {_f(e['final_flip'])} "
                        f"| {_f(_off_ratio(records, [r]), 3)} | {_f(e['final_ssim'])} "
-                       f"| {_f(e.get('ambient_share_mae'))} | {_f(e.get('albedo_mae'))} | {sk or '-'} |")
+                       f"| {_f(e.get('ambient_share_mae'))} | {_f(e.get('albedo_mae'))} "
+                       f"| {_f(e.get('frame_removed'), 3)}, {_f(e.get('frame_added'), 3)} | {sk or '-'} |")
         out.append("")
     return "\n".join(out)
 

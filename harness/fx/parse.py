@@ -205,8 +205,8 @@ class Effect:
         return out
 
     def views(self) -> dict[str, tuple[str, int]]:
-        """The debug views the effect declares on an int uniform with `output = "name:value ..."`: name ->
-        (uniform, the value that shows it)."""
+        """The views the effect declares on a uniform with `output = "name:value ..."` (a debug view's number, or
+        a strength at 0): name -> (uniform, the value that shows it)."""
         out = {}
         for u in self.uniforms.values():
             for name, value in _output_items(u.annotations.get("output"), u.where, values=True):

@@ -59,7 +59,8 @@ def test_the_effect_declares_its_results():
     assert set(declared(gtao)) == {"ao", "noisy_ao"}  # no indirect light
     assert declared(_SSILVB_FETCH_ONLY="1") == {}  # no image
     views = fx.load_effect(DEFAULT_EFFECT, fx.reshade_macros(64, 32)).views()
-    assert views == {"ambient_share": ("SSILVB_DebugView", 9), "albedo": ("SSILVB_DebugView", 10)}
+    assert views == {"ambient_share": ("SSILVB_DebugView", 9), "albedo": ("SSILVB_DebugView", 10),
+                     "without_bounce": ("SSILVB_IndirectStrength", 0)}
 
 
 def test_a_bad_output_annotation_is_an_error(tmp_path):
