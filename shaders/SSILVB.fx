@@ -21,7 +21,7 @@
 // for users: SSILVB_FEATURES (0 AO | 1 + directional ambient | 2 + indirect light, default | 3 + specular),
 // SSILVB_HALF_RES (0 | 1), SSILVB_DEPTH_MIPS (1-8, default 5), SSILVB_DEBUG (0 | 1).
 #include "SSILVB/Settings.fxh"
-#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 6
+#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 7
   #error "SSILVB.fx needs the SSILVB/*.fxh headers of its own release: copy the whole SSILVB folder of this release"
 #endif
 #include "SSILVB/Host.fxh"

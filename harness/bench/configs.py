@@ -106,6 +106,11 @@ _FAMILIES = [
      "a slice side ends at its last sample on screen (the default takes one more at the screen's edge)"),
     ("<q>-thickness-0.05", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_GROWTH": "0.05"}, {},
      "thickness growing half as fast with distance: max(Thickness, 0.05 z)"),
+    ("<q>-edge-plane", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE": "1"}, {},
+     "where a slice leaves the screen, the surface at the edge taken to go on beyond it as a plane (occluding "
+     "ambient light and lighting; off by default)"),
+    ("hbil-<q>-edge-plane", ("medium",), HBIL, {"_SSILVB_EDGE_PLANE": "1"}, {},
+     "the HBIL baseline with the same plane beyond the screen's edge"),
     ("<q>-far-bitmask", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FAR_HORIZON": "0"}, {},
      "samples beyond the AO radius light the sectors of their bitmask only (the default: down to the edge)"),
     ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},

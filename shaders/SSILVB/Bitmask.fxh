@@ -240,6 +240,28 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     return newBits != 0u;
 }
 
+// The directions from the front face of `smp`, the sample at the screen's edge, to direction D of the slice plane
+// (along V and ortho), which its surface's continuation beyond the screen occludes (SSILVB_EdgePlane): occluded
+// for directional ambient and lit, not for AO. Returns the newly lit share (the weight of the sample's radiance).
+float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, float2 D)
+{
+    // D above the tangent plane: D . (cos n, sin n) > 0, by the side's factors (kCos = -side sideB), which are held
+    if (D.x * (-smp.side * v.sideB) + D.y * s.kSin <= 0.0)
+        return 0.0;
+    // D's cosine from V; a D on the other side of V is cut at V
+    float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
+    float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side), uD = SSILVB_SectorCoordView(v, s, x);
+    uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD));
+#if _SSILVB_LIGHT_MASK
+    uint newBits = bits & ~v.litMask;
+    v.litMask |= bits;
+#else
+    uint newBits = bits & ~v.mask;
+#endif
+    v.mask |= bits;
+    return float(SSILVB_CountBits(newBits)) / 32.0;
+}
+
 // No later sample can change anything (the AO mask is full, so the other is too).
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {

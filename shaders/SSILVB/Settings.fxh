@@ -19,9 +19,11 @@
 //      the pixel turned by 90 degrees.
 //   6  far samples light every sector down to the slice's edge (_SSILVB_FAR_HORIZON: a third mask per slice,
 //      SSILVB_Visibility.litMask).
+//   7  each sample's light goes into the pixel's sum (SSILVB_Gather's w); the representations take the plane
+//      beyond the screen's edge (SSILVB_VisibilityBeyond, _SSILVB_EDGE_PLANE).
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 6
+#define SSILVB_VERSION 7
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 
@@ -96,6 +98,14 @@
 // slice leaves the screen".
 #ifndef _SSILVB_OFFSCREEN_EDGE
   #define _SSILVB_OFFSCREEN_EDGE 1
+#endif
+// 1: where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a plane
+// (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with its
+// radiance | 0 (default): only what the samples on screen found. Indirect light closer to the truth on every
+// capture measured, the frame on most bundled ones but only half the held-out scenes, and on RDNA2 a wave per SIMD
+// less: README, "What the frame lacks".
+#ifndef _SSILVB_EDGE_PLANE
+  #define _SSILVB_EDGE_PLANE 0
 #endif
 // Indirect light's own denoising kernel (SSILVB.fx, PS_IndirectRows): taps on each side, in slice texels, and its
 // Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). On the 18 bench captures its design

@@ -86,12 +86,8 @@ float SSILVB_GGX(float NdotH, float alpha)
     return a2 / (SSILVB_PI * d * d + 1e-7);
 }
 
-// One depth sample at `suv` (a texel centre of depth mip `lod`), `dist` pixels along side `sgn` of slice s: what it
-// occludes, and the light it brings: added to the pixel's sum `gi` with the slice's weight w, and to the slice's
-// own `spec`. Returns whether the slice is now fully occluded.
-bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
-                   SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn,
-                   float w)
+// The depth sample at `suv` (a texel centre of depth mip `lod`), `dist` pixels along side `sgn`, seen from the pixel.
+SSILVB_Sample SSILVB_MakeSample(SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn)
 {
     SSILVB_Sample smp;
     smp.position = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
@@ -99,10 +95,6 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     smp.d2 = dot(smp.delta, smp.delta);
     smp.dist = dist;
     smp.side = sgn;
-    // Outside the search sphere (sky included), or the pixel itself: it occludes nothing, and the next sample
-    // connects to nothing (SSILVB_VisibilityNext). A flag, not an early return: the paths a sample takes then write
-    // the visibility's state once, which measured 12 VALU less per sample on RDNA2, for every representation.
-    bool inside = smp.d2 <= prm.giRadius2 && smp.d2 >= 1e-12;
 #if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
     smp.near = true; // the search radius is the AO radius (SSILVB_IntegrateSlices)
 #else
@@ -121,6 +113,20 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     // occlusion on every tilted plane). In [0, 1], since only samples above the tangent plane read it (a clamp to
     // [0, 1] is free on AMD, one to [-1, 1] an instruction).
     smp.c = saturate(smp.dN * invD);
+    return smp;
+}
+
+// One depth sample of slice s: what it occludes, and the light it brings: added to the pixel's sum `gi` with the
+// slice's weight w, and to the slice's own `spec`. Returns whether the slice is now fully occluded.
+bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
+                   SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn,
+                   float w)
+{
+    SSILVB_Sample smp = SSILVB_MakeSample(px, prm, suv, lod, dist, sgn);
+    // Outside the search sphere (sky included), or the pixel itself: it occludes nothing, and the next sample
+    // connects to nothing (SSILVB_VisibilityNext). A flag, not an early return: the paths a sample takes then write
+    // the visibility's state once, which measured 12 VALU less per sample on RDNA2, for every representation.
+    bool inside = smp.d2 <= prm.giRadius2 && smp.d2 >= 1e-12;
     float light = 0.0;
     // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
     bool above = inside && smp.dN > 0.0, fresh = false;
@@ -155,6 +161,35 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
 }
 
+#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+// Where a side leaves the screen, the surface at the screen's edge goes on beyond it: a floor under the camera, a
+// wall beside it. Its plane (the sample's position and normal) cut by the slice is a line, and the directions from
+// the pixel to that line's part off screen run from the sample's own direction to the line's own: those are taken
+// (for directional ambient and for light, with the sample's radiance; AO keeps what its radius found). Without it
+// the composite removed under half of the ambient light that the truth's walls and floors beyond the screen and
+// the radius take away, and added under half of their bounce (`ssilvb bench`'s frame_removed and frame_added;
+// README, "What the frame lacks"). Once per side, after the march: the sample is read again here so that nothing
+// of it is held through the loop.
+void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice s, SSILVB_Pixel px,
+                      SSILVB_Params prm, float2 suv, float dist, float sgn, float w)
+{
+    SSILVB_Sample smp = SSILVB_MakeSample(px, prm, suv, 0.0, dist, sgn);
+    float3 Ns = SSILVB_FetchNormal(suv);
+    // In the slice plane, coordinates along V and ortho from the pixel: the plane's normal (a, b), the line
+    // D = (-b, a), the sample Q = (dV, q) and the eye O = (|P|, 0).
+    float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
+    // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
+    float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
+    // A surface, not the sky (within ten indirect radii), above the pixel's tangent plane, its front facing the
+    // pixel. (Where D falls below that tangent plane, what the plane hides lies below the sample, which lights down
+    // to the edge already: the representation leaves it.)
+    if (smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0 || dot(smp.delta, Ns) >= 0.0)
+        return;
+    float light = SSILVB_VisibilityBeyond(vis, s, smp, D);
+    gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
+}
+#endif
+
 // One slice, both sides: from the pixel outwards, the AO radius's steps then the far steps out to the indirect
 // radius (both in pixels), each sample read at the centre of its depth texel.
 void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
@@ -167,6 +202,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
     {
         float sgn = side == 0 ? 1.0 : -1.0;
         SSILVB_VisibilityBeginSide(vis, s, sgn);
+        bool left = false; // the side left the screen (SSILVB_EdgePlane); a flag, no vector register
         [loop] for (int j = 0; j < steps; j++)
         {
             float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
@@ -212,8 +248,23 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             }
 #endif
             if (edge)
+            {
+                left = true;
                 break; // the last sample of this side (the fetch-only twin's too)
+            }
         }
+#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+        if (left && !full)
+        {
+            // The edge sample again, out from the pixel: what the march found there is not held through it.
+            float2 d = sgn * s.dirUV;
+            float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
+            float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
+            float dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
+            float2 suv = SSILVB_CentreTexel(uv + d * dist, SSILVB_DepthLod(dist), prm.pixelSize);
+            SSILVB_EdgePlane(vis, gi, s, px, prm, suv, dist, sgn, w);
+        }
+#endif
     }
 }
 
