@@ -629,6 +629,7 @@ void PS_Slices(float4 vpos : SV_Position, float2 texcoord : TEXCOORD0, out float
         prm.tanHalfFov = SSILVB_CameraTanHalfFov();
         prm.focalPx = 0.5 * BUFFER_HEIGHT / prm.tanHalfFov.y;
         prm.pixelSize = SSILVB_PixelSize;
+        prm.nearPlane = SSILVB_NearPlane;
         prm.roughness = SSILVB_Roughness;
         prm.frame = 0; // static noise: without temporal accumulation, moving noise only flickers
         float3 P = SSILVB_ViewPosition(uv, z, prm.tanHalfFov);

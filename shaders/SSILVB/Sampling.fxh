@@ -49,6 +49,7 @@ struct SSILVB_Params
     float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
     float2 pixelSize;   // uv size of one full-resolution pixel
     float2 tanHalfFov;
+    float nearPlane;    // the camera's near plane (SSILVB_IsSky)
     float roughness;    // GGX alpha = roughness^2
     int frame;
 };

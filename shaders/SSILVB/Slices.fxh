@@ -180,10 +180,11 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
     float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
     // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
     float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
-    // A surface, not the sky (within ten indirect radii), above the pixel's tangent plane, its front facing the
-    // pixel. (Where D falls below that tangent plane, what the plane hides lies below the sample, which lights down
-    // to the edge already: the representation leaves it.)
-    if (smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0 || dot(smp.delta, Ns) >= 0.0)
+    // A surface, not the sky, within ten indirect radii, above the pixel's tangent plane and its front facing the
+    // pixel. (Where D falls below the tangent plane, what the plane hides lies below the sample, which lights down to
+    // the edge already: the representation leaves it.)
+    if (SSILVB_IsSky(smp.position.z, prm.nearPlane) || smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0 ||
+        dot(smp.delta, Ns) >= 0.0)
         return;
     float light = SSILVB_VisibilityBeyond(vis, s, smp, D);
     gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));

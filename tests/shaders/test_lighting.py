@@ -241,3 +241,29 @@ def test_sample_classes_debug(gpu):
     assert d[..., 0].max() > 0.1 and d[..., 2].max() > 0.05  # rejected and contributing samples exist
     final = res.outputs["final"]
     assert np.allclose(final[..., 1], final[..., 2], atol=1e-3)  # cyan/red palette: G == B
+
+
+@pytest.mark.parametrize("effect", [SSILVB, HBIL], ids=["ssilvb", "hbil"])
+def test_the_plane_beyond_the_screens_edge(gpu, effect):
+    """_SSILVB_EDGE_PLANE 1: an open plane's continuation beyond the screen is the pixel's own tangent plane, so it
+    occludes and lights nothing; on the floor-and-wall groove, whose planes run out of the frame, AO is untouched
+    (bit for bit), directional ambient takes more occlusion, and indirect light comes closer to the Mitsuba
+    reference, which counts the bounce of the off-screen floor and wall."""
+    plane = {"_SSILVB_EDGE_PLANE": "1"}
+    for scene in ("plane-facing", "plane-open"):
+        cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
+        res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=plane)
+        surface = np.isfinite(hit.z)[2:-2, 2:-2]
+        ambient = res.outputs[res.declared["ao"][0].replace("DenoisedTex", "DenoisedAmbientTex")][2:-2, 2:-2, :3]
+        assert ambient[surface].min() >= 0.99, f"{scene}: directional ambient {ambient[surface].min():.4f}"
+        assert np.abs(res.result("indirect")).max() < 1e-3
+    from harness.metrics import relative_errors
+    cap = load_capture(REPO / "captures" / "groove")
+    base, edge = (run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=d) for d in ({}, plane))
+    assert np.array_equal(ao_of(base), ao_of(edge))
+    amb = [r.outputs[r.declared["ao"][0].replace("DenoisedTex", "DenoisedAmbientTex")][..., :3].mean()
+           for r in (base, edge)]
+    assert amb[1] < amb[0] - 0.01
+    ref = cap.references["indirect"]
+    e0, e1 = (relative_errors(r.result("indirect"), ref) for r in (base, edge))
+    assert e1["gi_bias"] > e0["gi_bias"] + 0.05 and e1["gi_rel_rmse"] < e0["gi_rel_rmse"]
