@@ -168,8 +168,9 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 // (for directional ambient and for light, with the sample's radiance; AO keeps what its radius found). Without it
 // the composite removed under half of the ambient light that the truth's walls and floors beyond the screen and
 // the radius take away, and added under half of their bounce (`ssilvb bench`'s frame_removed and frame_added;
-// README, "What the frame lacks"). Once per side, after the march: the sample is read again here so that nothing
-// of it is held through the loop.
+// README, "What the frame lacks"). Once per side, after the march, from the edge sample's coordinates, which the
+// march keeps (3 registers: on RDNA2 88 VGPRs against 80; recomputing them here from the slice instead, the
+// compiler held more of that work through the march, 96).
 void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice s, SSILVB_Pixel px,
                       SSILVB_Params prm, float2 suv, float dist, float sgn, float w)
 {
@@ -203,7 +204,10 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
     {
         float sgn = side == 0 ? 1.0 : -1.0;
         SSILVB_VisibilityBeginSide(vis, s, sgn);
-        bool left = false; // the side left the screen (SSILVB_EdgePlane); a flag, no vector register
+#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+        float2 edgeUV = 0.0; // where the side left the screen (SSILVB_EdgePlane), and the edge sample's distance
+        float edgeDist = -1.0;
+#endif
         [loop] for (int j = 0; j < steps; j++)
         {
             float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
@@ -250,21 +254,16 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #endif
             if (edge)
             {
-                left = true;
+#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+                edgeUV = suv;
+                edgeDist = dist;
+#endif
                 break; // the last sample of this side (the fetch-only twin's too)
             }
         }
 #if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
-        if (left && !full)
-        {
-            // The edge sample again, out from the pixel: what the march found there is not held through it.
-            float2 d = sgn * s.dirUV;
-            float2 border = d > 0.0 ? 1.0 - 0.5 * prm.pixelSize : 0.5 * prm.pixelSize;
-            float2 toEdge = (border - uv) / (abs(d) > 1e-12 ? d : 1e-12);
-            float dist = min(abs(d.x) > 1e-12 ? toEdge.x : 1e30, abs(d.y) > 1e-12 ? toEdge.y : 1e30);
-            float2 suv = SSILVB_CentreTexel(uv + d * dist, SSILVB_DepthLod(dist), prm.pixelSize);
-            SSILVB_EdgePlane(vis, gi, s, px, prm, suv, dist, sgn, w);
-        }
+        if (edgeDist >= 0.0 && !full)
+            SSILVB_EdgePlane(vis, gi, s, px, prm, edgeUV, edgeDist, sgn, w);
 #endif
     }
 }
