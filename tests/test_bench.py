@@ -149,6 +149,17 @@ def test_the_report_reproduces_readme_tables_from_records(tmp_path, capsys):
     assert report.main([str(path), "--ratio", "medium/low"]) == 0
     assert "medium / low, slice pass: 2.00–2.00× over 3 captures" in capsys.readouterr().out
     assert report.main([str(tmp_path / "missing.json")]) == 2
+    # The frame's split as a plot: refused, with nothing written, for records that lack the keys or the configuration
+    out = tmp_path / "split.png"
+    assert report.main([str(path), "--frame-plot", str(out)]) == 2 and not out.exists()
+    assert "no capture has frame_removed" in capsys.readouterr().err
+    for r in records:
+        r["error"].update(frame_removed=0.3, frame_added=0.5)
+    path.write_text(json.dumps(records))
+    assert report.main([str(path), "--frame-plot", str(out), "--configs", "medium,turbo"]) == 2 and not out.exists()
+    assert "turbo" in capsys.readouterr().err
+    assert report.main([str(path), "--frame-plot", str(out), "--configs", "medium,ao-medium"]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_gpu_bench_refuses_without_a_gpu(tmp_path, capsys):

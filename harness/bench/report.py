@@ -1,5 +1,5 @@
 """README's bench tables from a bench JSON: `python -m harness.bench.report BENCH.json [--group NAME=A,B ...]
-[--ratio A/B ...]`.
+[--ratio A/B ...] [--frame-plot OUT.png --configs A,B]`.
 
 Per configuration: means over the captures in no group (the ones a design was measured on) of AO MAE,
 indirect bias and final FLIP; FLIP / off (the configuration's final FLIP summed over the captures, over the
@@ -7,6 +7,8 @@ untouched frame's), with the worst capture's ratio and how many captures got clo
 captures and for each group; the slice pass's mean time. Per capture: final FLIP of off and each quality preset,
 Medium / off, and AO MAE; a capture whose final FLIP (by more than 0.002) or AO MAE (by more than 0.001)
 rises from one quality to the next is marked. `--ratio A/B`: the slice pass of A over B's, per capture (range).
+`--frame-plot`: per capture, the light each configuration removed and the bounce it added, each over the truth's
+(the records' frame_removed and frame_added), the captures in order of the first one's FLIP / off.
 """
 from __future__ import annotations
 
@@ -90,12 +92,53 @@ def ratio_range(r: Records, a: str, b: str) -> str:
     return f"{a} / {b}, slice pass: {min(v):.2f}–{max(v):.2f}× over {len(v)} captures"
 
 
+def frame_plot(r: Records, configs: list[str], path) -> None:
+    """What the composite did against what the truth does, per capture: bars of frame_removed and frame_added
+    for each configuration, the captures sorted by the first configuration's FLIP / off (named in red where the
+    frame is further from the truth than the untouched one)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    missing = [c for c in configs + ["off"] if c not in r.configs]
+    if missing:
+        raise ValueError(f"no records of configuration(s) {', '.join(missing)}")
+    def get(cap, cfg, key):  # records from before a key was added lack it; a capture may lack a configuration
+        return r.by.get((cap, cfg), {"error": {}})["error"].get(key)
+    caps = [c for c in r.captures if get(c, configs[0], "frame_removed") is not None
+            and get(c, configs[0], "final_flip") is not None and get(c, "off", "final_flip")]
+    if not caps:
+        raise ValueError(f"no capture has frame_removed for {configs[0]} (records older than the key?)")
+    caps.sort(key=lambda c: r.ratio(c, configs[0]))
+    fig, ax = plt.subplots(figsize=(8, 0.32 * len(caps) + 1.6), dpi=110)
+    h = 0.8 / (2 * len(configs))
+    for k, cfg in enumerate(configs):
+        for j, (key, colour) in enumerate((("frame_removed", "tab:blue"), ("frame_added", "tab:orange"))):
+            y = [i - 0.4 + h * (2 * k + j + 0.5) for i in range(len(caps))]
+            x = [get(c, cfg, key) or 0.0 for c in caps]
+            ax.barh(y, x, h, color=colour, alpha=1.0 - 0.45 * k, hatch="//" if k else None,
+                    label=f"{cfg}: {'light removed' if j == 0 else 'bounce added'}")
+    ax.axvline(1.0, color="grey", lw=1)
+    ax.set_yticks(range(len(caps)), [f"{c} ({r.ratio(c, configs[0]):.2f})" for c in caps], fontsize=7)
+    for tick, c in zip(ax.get_yticklabels(), caps, strict=True):
+        if r.ratio(c, configs[0]) > 1.0:
+            tick.set_color("tab:red")
+    ax.set_xlim(0, 1.6)
+    ax.set_xlabel("of the truth's (1: all of it); capture (its FLIP / off)")
+    ax.set_title("What the composite did to the frame, against what the truth does", fontsize=10)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.5 / (0.32 * len(caps) + 1.6)), ncol=2)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m harness.bench.report", description=__doc__.split("\n\n")[0])
     ap.add_argument("json", help="the records `ssilvb bench --json` wrote")
     ap.add_argument("--group", action="append", default=[], metavar="NAME=CAPTURE,...",
                     help="captures reported apart (held out), in their own column")
     ap.add_argument("--ratio", action="append", default=[], metavar="A/B", help="slice-pass time ratio")
+    ap.add_argument("--frame-plot", metavar="OUT.png", help="plot the frame's split (light removed, bounce added)")
+    ap.add_argument("--configs", default="medium", metavar="A,B", help="the configurations --frame-plot draws")
     a = ap.parse_args(argv)
     try:
         r = Records(json.loads(Path(a.json).read_text()))
@@ -105,6 +148,11 @@ def main(argv=None) -> int:
             groups[name] = [c for c in caps.split(",") if c]
         if a.ratio:
             print("\n".join(ratio_range(r, *x.split("/", 1)) for x in a.ratio))
+            return 0
+        if a.frame_plot:
+            from ..io import atomic_write
+            atomic_write(a.frame_plot, lambda tmp: frame_plot(r, [c for c in a.configs.split(",") if c], tmp))
+            print(f"wrote {a.frame_plot}")
             return 0
         print(configurations(r, groups) + "\n\n" + captures(r, groups))
         return 0
