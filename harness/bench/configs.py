@@ -109,6 +109,8 @@ _FAMILIES = [
     ("<q>-edge-plane", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE": "1"}, {},
      "where a slice leaves the screen, the surface at the edge taken to go on beyond it as a plane (occluding "
      "ambient light and lighting; off by default)"),
+    ("<q>-edge-plane-end", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE": "2"}, {},
+     "the same plane also where a side's march ends on screen, from its last sample"),
     ("hbil-<q>-edge-plane", ("medium",), HBIL, {"_SSILVB_EDGE_PLANE": "1"}, {},
      "the HBIL baseline with the same plane beyond the screen's edge"),
     ("<q>-far-bitmask", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FAR_HORIZON": "0"}, {},

@@ -101,7 +101,8 @@
 #endif
 // 1: where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a plane
 // (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with its
-// radiance | 0 (default): only what the samples on screen found. Indirect light closer to the truth on every
+// radiance | 2: the same also where a side's march ends on screen, with its last sample | 0 (default): only what
+// the samples on screen found. Indirect light closer to the truth on every
 // capture measured, the frame on most bundled ones but only half the held-out scenes, and on RDNA2 a wave per SIMD
 // less: README, "What the frame lacks".
 #ifndef _SSILVB_EDGE_PLANE

@@ -252,9 +252,13 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 break;
             }
 #endif
+#if _SSILVB_EDGE_PLANE >= 2 && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+            edgeUV = suv; // every sample: the side's last one, where the march ends, goes on as the edge's does
+            edgeDist = dist;
+#endif
             if (edge)
             {
-#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE == 1 && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
                 edgeUV = suv;
                 edgeDist = dist;
 #endif
