@@ -243,13 +243,14 @@ def test_sample_classes_debug(gpu):
     assert np.allclose(final[..., 1], final[..., 2], atol=1e-3)  # cyan/red palette: G == B
 
 
-@pytest.mark.parametrize("effect", [SSILVB, HBIL], ids=["ssilvb", "hbil"])
-def test_the_plane_beyond_the_screens_edge(gpu, effect):
-    """_SSILVB_EDGE_PLANE 1: an open plane's continuation beyond the screen is the pixel's own tangent plane, so it
-    occludes and lights nothing; on the floor-and-wall groove, whose planes run out of the frame, AO is untouched
-    (bit for bit), directional ambient takes more occlusion, and indirect light comes closer to the Mitsuba
-    reference, which counts the bounce of the off-screen floor and wall."""
-    plane = {"_SSILVB_EDGE_PLANE": "1"}
+@pytest.mark.parametrize("effect, value", [(SSILVB, "1"), (HBIL, "1"), (SSILVB, "2")],
+                         ids=["ssilvb", "hbil", "ssilvb-end"])
+def test_the_plane_beyond_the_screens_edge(gpu, effect, value):
+    """_SSILVB_EDGE_PLANE 1 (and 2, also where a side's march ends): an open plane's continuation beyond the screen
+    is the pixel's own tangent plane, so it occludes and lights nothing; on the floor-and-wall groove, whose planes
+    run out of the frame, AO is untouched (bit for bit), directional ambient takes more occlusion, and indirect
+    light comes closer to the Mitsuba reference, which counts the bounce of the off-screen floor and wall."""
+    plane = {"_SSILVB_EDGE_PLANE": value}
     for scene in ("plane-facing", "plane-open"):
         cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
         res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=plane)
