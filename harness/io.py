@@ -139,6 +139,10 @@ def write_exr(path: str | Path, channels: dict[str, np.ndarray]) -> None:
 # sRGB (IEC 61966-2-1): values clamped to [0, 1], float32 out
 
 
+# Rec. 709 luminance weights of linear RGB (what SSILVB/Composite.fxh's SSILVB_LUMA is in the shader).
+LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
 def to_linear(srgb: np.ndarray) -> np.ndarray:
     c = np.clip(srgb, 0, 1)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)

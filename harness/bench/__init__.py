@@ -15,7 +15,7 @@ import numpy as np
 from ..capture import Capture
 from ..capture.calibrate import view_depth
 from ..gpu import Device
-from ..io import to_linear, to_srgb
+from ..io import LUMA, to_linear, to_srgb
 from ..metrics import ao_errors, ao_noise, flip, relative_errors, ssim
 from ..run import commit, run_effect
 from .configs import Config, resolve
@@ -100,11 +100,10 @@ def _frame_terms(cap: Capture, cfg: Config, dev: Device, res) -> dict:
     bare = run_effect(cap, cfg.effect, cfg.preset, cfg.defines, {**cfg.uniforms, uniform: str(value)}, dev,
                       repeat=1, warmup=0, technique=cfg.technique_name)
     surface = refs["albedo"][..., 0] >= 0
-    luma = np.array([0.2126, 0.7152, 0.0722])
-    frame, out, out0 = (_linear(cap, x[..., :3])[surface] @ luma
+    frame, out, out0 = (_linear(cap, x[..., :3])[surface] @ LUMA
                         for x in (cap.colour, res.outputs["final"], bare.outputs["final"]))
-    removed = (refs["presented_ambient"] - refs["ambient"])[surface] @ luma
-    added = (refs["albedo"] * refs["indirect"])[surface] @ luma
+    removed = (refs["presented_ambient"] - refs["ambient"])[surface] @ LUMA
+    added = (refs["albedo"] * refs["indirect"])[surface] @ LUMA
 
     def ratio(a, b):
         return float(a.sum() / b.sum()) if b.sum() > 1e-6 * surface.sum() else None

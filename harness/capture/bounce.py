@@ -23,14 +23,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import LUMA
 from . import strata, synth
+from .format import BOUNCE_SOURCES as SOURCES
 from .format import load_capture, read_metadata, write_metadata
 from .render import _game_ao, _Tracer, ensure_mitsuba
 from .scene import SCENE_DIR, load_scene
 from .shading import presented
-
-LUMA = np.array([0.2126, 0.7152, 0.0722])
-SOURCES = ("visible", "hidden", "offscreen")
 
 
 @dataclass

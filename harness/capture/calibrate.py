@@ -37,6 +37,7 @@ import cv2
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import LUMA
 
 LN_101 = math.log1p(0.01)
 FLAG_KEYS = {"upside_down": "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN", "mirrored": "RESHADE_DEPTH_INPUT_IS_MIRRORED",
@@ -165,7 +166,7 @@ def _ndc(h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
 # Flips: depth features against colour edges
 
 def _log_luminance(colour: np.ndarray) -> np.ndarray:
-    lum = np.asarray(colour, np.float64)[..., :3] @ np.array([0.2126, 0.7152, 0.0722])
+    lum = np.asarray(colour, np.float64)[..., :3] @ LUMA
     return np.log(np.maximum(lum, 0.0) + 1e-3)
 
 

@@ -20,12 +20,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import CaptureError
+from ..io import LUMA
 from . import strata, synth
 from .format import load_capture
 from .scene import SCENE_DIR, Box, Plane, Sphere, load_scene
 from .shading import presented
 
-LUMA = np.array([0.2126, 0.7152, 0.0722])
 PLANE_SIZE = 1000.0  # the same stand-in for an infinite plane as the Mitsuba renderer's
 
 

@@ -175,6 +175,19 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
     v.prevDist = smp.dist * prm.continuityPx;
 }
 
+// The sectors of `lit` that no earlier sample lit, now lit: the mask of lit sectors keeps them, or, without it
+// (_SSILVB_FAR_HORIZON 0), the occluded ones are the lit ones (`mask`, which the caller then takes them into).
+uint SSILVB_NewlyLit(inout SSILVB_Visibility v, uint lit)
+{
+#if _SSILVB_LIGHT_MASK
+    uint newBits = lit & ~v.litMask;
+    v.litMask |= lit;
+    return newBits;
+#else
+    return lit & ~v.mask;
+#endif
+}
+
 // A sample above the tangent plane: occludes the sectors between its front and back faces, and those between
 // it and the previous sample when both lie on one surface. Returns whether it lights a sector no earlier sample
 // did; `light` is the weight of its radiance in the slice's indirect light (that newly lit share).
@@ -228,11 +241,10 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     uint x = uint(uF * 32.0 + (smp.side > 0.0 ? _SSILVB_SECTOR_COVER : 1.0 - _SSILVB_SECTOR_COVER));
     uint above = x < 32u ? 0xFFFFFFFFu << x : 0u;
     uint lit = smp.near ? bits : (smp.side > 0.0 ? above : ~above);
-    uint newBits = lit & ~v.litMask;
-    v.litMask |= lit;
 #else
-    uint newBits = bits & ~v.mask;
+    uint lit = bits;
 #endif
+    uint newBits = SSILVB_NewlyLit(v, lit);
     light = float(SSILVB_CountBits(newBits)) / 32.0;
     v.mask |= bits;
     if (smp.near)
@@ -252,12 +264,7 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
     float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
     float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side), uD = SSILVB_SectorCoordView(v, s, x);
     uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD));
-#if _SSILVB_LIGHT_MASK
-    uint newBits = bits & ~v.litMask;
-    v.litMask |= bits;
-#else
-    uint newBits = bits & ~v.mask;
-#endif
+    uint newBits = SSILVB_NewlyLit(v, bits);
     v.mask |= bits;
     return float(SSILVB_CountBits(newBits)) / 32.0;
 }

@@ -102,9 +102,9 @@
 // 1: where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a plane
 // (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with its
 // radiance | 2: the same also where a side's march ends on screen, with its last sample | 0 (default): only what
-// the samples on screen found. Indirect light closer to the truth on every
-// capture measured, the frame on most bundled ones but only half the held-out scenes, and on RDNA2 a wave per SIMD
-// less: README, "What the frame lacks".
+// the samples on screen found. Either way indirect light came closer to the truth on every capture measured but
+// one (equal), the frame on 19-20 of the 26 bundled captures but on only 3 (at 1) or 4 (at 2) of the 6 held out,
+// and on RDNA2 a wave per SIMD less: README, "What the frame lacks".
 #ifndef _SSILVB_EDGE_PLANE
   #define _SSILVB_EDGE_PLANE 0
 #endif

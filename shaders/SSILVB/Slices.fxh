@@ -161,7 +161,14 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
 }
 
-#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+// The plane beyond the screen's edge where there is light to gather (_SSILVB_EDGE_PLANE) and an image to make.
+#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+  #define _SSILVB_EDGE_PLANE_ON 1
+#else
+  #define _SSILVB_EDGE_PLANE_ON 0
+#endif
+
+#if _SSILVB_EDGE_PLANE_ON
 // Where a side leaves the screen, the surface at the screen's edge goes on beyond it: a floor under the camera, a
 // wall beside it. Its plane (the sample's position and normal) cut by the slice is a line, and the directions from
 // the pixel to that line's part off screen run from the sample's own direction to the line's own: those are taken
@@ -175,18 +182,19 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
                       SSILVB_Params prm, float2 suv, float dist, float sgn, float w)
 {
     SSILVB_Sample smp = SSILVB_MakeSample(px, prm, suv, 0.0, dist, sgn);
+    // A surface, not the sky, within ten indirect radii, above the pixel's tangent plane (tested before the normal
+    // is read), and its front facing the pixel. (Where D falls below the tangent plane, what the plane hides lies
+    // below the sample, which lights down to the edge already: the representation leaves it.)
+    if (SSILVB_IsSky(smp.position.z, prm.nearPlane) || smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0)
+        return;
     float3 Ns = SSILVB_FetchNormal(suv);
+    if (dot(smp.delta, Ns) >= 0.0)
+        return;
     // In the slice plane, coordinates along V and ortho from the pixel: the plane's normal (a, b), the line
     // D = (-b, a), the sample Q = (dV, q) and the eye O = (|P|, 0).
     float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
     // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
     float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
-    // A surface, not the sky, within ten indirect radii, above the pixel's tangent plane and its front facing the
-    // pixel. (Where D falls below the tangent plane, what the plane hides lies below the sample, which lights down to
-    // the edge already: the representation leaves it.)
-    if (SSILVB_IsSky(smp.position.z, prm.nearPlane) || smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0 ||
-        dot(smp.delta, Ns) >= 0.0)
-        return;
     float light = SSILVB_VisibilityBeyond(vis, s, smp, D);
     gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
 }
@@ -204,7 +212,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
     {
         float sgn = side == 0 ? 1.0 : -1.0;
         SSILVB_VisibilityBeginSide(vis, s, sgn);
-#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE_ON
         float2 edgeUV = 0.0; // where the side left the screen (SSILVB_EdgePlane), and the edge sample's distance
         float edgeDist = -1.0;
 #endif
@@ -252,20 +260,20 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 break;
             }
 #endif
-#if _SSILVB_EDGE_PLANE >= 2 && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE_ON && _SSILVB_EDGE_PLANE >= 2
             edgeUV = suv; // every sample: the side's last one, where the march ends, goes on as the edge's does
             edgeDist = dist;
 #endif
             if (edge)
             {
-#if _SSILVB_EDGE_PLANE == 1 && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE_ON && _SSILVB_EDGE_PLANE == 1
                 edgeUV = suv;
                 edgeDist = dist;
 #endif
                 break; // the last sample of this side (the fetch-only twin's too)
             }
         }
-#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE_ON
         if (edgeDist >= 0.0 && !full)
             SSILVB_EdgePlane(vis, gi, s, px, prm, edgeUV, edgeDist, sgn, w);
 #endif
