@@ -503,6 +503,10 @@ def cmd_isa(a) -> int:
     if boards and not a.configs:
         raise HarnessError("--model needs --configs (the model counts a configuration's slices and steps)")
     families = list(dict.fromkeys([*families, *(b.family for b in boards)]))
+    if a.configs and (a.define or a.preset):
+        # each configuration brings its own definitions; applying these too would name figures by the wrong name
+        raise HarnessError("-D and --preset apply to --effect only; with --configs, each configuration's own "
+                           "definitions are compiled (`ssilvb bench --list` lists them)")
     configs = bench_configs.resolve(a.configs) if a.configs else []
     if configs:
         jobs = config_jobs(configs, w, h)

@@ -75,7 +75,9 @@ def test_an_unknown_family_is_refused():
 # made them 148 and 108. Far samples lighting down to the edge (_SSILVB_FAR_HORIZON, a mask of lit sectors of its
 # own) made the default 176 -> 185 on navi21 (1.22 x HBIL) and 190 -> 198 on vega10 (1.25), AO alone unchanged;
 # adding each sample's light to the pixel's sum, weighted by its slice, in place of a per-slice sum (3 registers
-# fewer through the march) made them 186 / 153 and 201 / 160.
+# fewer through the march) made them 186 / 153 and 201 / 160; the mip levels' floor(log2) read from the step
+# distance's exponent (a transcendental fewer per sample, a VALU more), 187 / 154 and 202 / 161, AO 149 / 109 and
+# 158 / 112.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
 RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.23},
           "vega10": {("ao-medium", "gtao-medium"): 1.43, ("medium", "hbil-medium"): 1.26}}
@@ -127,6 +129,8 @@ def test_isa_command(tmp_path, capsys):
     assert out.is_file() and (tmp_path / "asm" / "navi21" / "isa_loops" / "Nested.s").read_text().count("BB") > 2
     assert main(["isa", "--configs", "ao-low", "--ratio", "ao-low/gtao-low"]) == 2
     assert "two of the configurations" in capsys.readouterr().err
+    assert main(["isa", "--configs", "ao-low", "-D", "SSILVB_DEPTH_MIPS=1"]) == 2  # refused, not silently dropped
+    assert "-D and --preset apply to --effect only" in capsys.readouterr().err
 
 
 # ---------------------------------------------------------------------------------------------------------------

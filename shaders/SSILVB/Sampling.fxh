@@ -222,10 +222,21 @@ SSILVB_Slice SSILVB_SliceOfAngle(float n)
 // Samples further than 2^SSILVB_DEPTH_MIP_OFFSET pixels read coarser depth mips (XeGTAO uses 3.3).
 static const float SSILVB_DEPTH_MIP_OFFSET = 3.0;
 
+// floor(log2 x) for x >= 0 (-127 at 0), read from the float's exponent: no transcendental. The offset above is
+// a whole number, so the levels below are floor(clamp(log2 x - offset, ...)), exactly (v_log_f32 is not exact).
+float SSILVB_FloorLog2(float x)
+{
+    return float(int((asuint(x) >> 23) & 0xFFu) - 127);
+}
+
 // The view-depth mip a sample `dist` pixels from the pixel reads.
 float SSILVB_DepthLod(float dist)
 {
-    return floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, float(SSILVB_DEPTH_MIPS - 1)));
+#if SSILVB_DEPTH_MIPS == 1
+    return 0.0; // (a clamp to [0, 0] the compiler keeps, for a NaN's sake)
+#else
+    return clamp(SSILVB_FloorLog2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, float(SSILVB_DEPTH_MIPS - 1));
+#endif
 }
 
 // `uv` moved to the centre of the texel it reads in mip `lod` (as XeGTAO rounds its offsets): a depth placed
@@ -252,7 +263,7 @@ float2 SSILVB_CentreTexel(float2 uv, float lod, float2 pixelSize)
 // as its depth).
 float SSILVB_RadianceLod(float dist)
 {
-    return floor(clamp(log2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, 4.0));
+    return clamp(SSILVB_FloorLog2(dist) - SSILVB_DEPTH_MIP_OFFSET, 0.0, 4.0);
 }
 
 #endif // _SSILVB_SAMPLING_FXH
