@@ -220,13 +220,9 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // The lateral distance is (smp.dist - v.prevDist) z / focalPx in view units at the sample's depth;
     // distances are kept times continuity / focalPx (prm.continuityPx), so a sample costs no division.
     float dist = smp.dist * prm.continuityPx;
-#ifdef _SSILVB_CONTINUITY_RECEDING
-    // a farther sample joins at its own slope (SSILVB/Settings.fxh)
+    // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
     bool connected = abs(smp.position.z - v.prevZ) <= max(thickness, (dist - v.prevDist) * smp.position.z * slope);
-#else
-    bool connected = abs(smp.position.z - v.prevZ) <= max(thickness, (dist - v.prevDist) * smp.position.z);
-#endif
     float joined = connected ? v.prevU : uF;
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;

@@ -254,8 +254,12 @@ float2 SSILVB_TexelCentre(float2 uv, float lod, float2 pixelSize)
 // that no rounding crosses.
 float2 SSILVB_CentreTexel(float2 uv, float lod, float2 pixelSize)
 {
+#if SSILVB_DEPTH_MIPS == 1
+    return SSILVB_TexelCentre(uv, 0.0, pixelSize); // one level: the sample's own texel (4 VALU fewer than below)
+#else
     float2 centre = SSILVB_TexelCentre(uv, lod, pixelSize) / pixelSize; // in full-resolution pixels
     return (floor(centre - (lod > 0.0 ? 0.25 : 0.0)) + 0.5) * pixelSize;
+#endif
 }
 
 // The radiance mip a sample reads: a far sample's light is the mean over its footprint, whichever depth it

@@ -70,12 +70,14 @@
 #ifndef _SSILVB_SECTOR_COVER
   #define _SSILVB_SECTOR_COVER 0.05
 #endif
-// Connected samples (SSILVB_VisibilityAdd): undefined (default), the continuity slope SSILVB_Continuity both ways |
-// a factor: a sample farther than the one before it joins at SSILVB_Continuity times the factor, a nearer one at
-// SSILVB_Continuity (`<q>-continuity-asym`: continuity 4, factor 0.5). Thin objects in front of a wall are joined
-// to it mostly by the farther samples, solid boxes and rooms gain mostly from the nearer ones (README, "The bitmask,
-// and the choices made"); 3 VALU per sample on RDNA2.
-// #define _SSILVB_CONTINUITY_RECEDING 0.5
+// Connected samples (SSILVB_VisibilityAdd): a sample farther than the one before it joins at SSILVB_Continuity
+// times this factor, a nearer one at SSILVB_Continuity. 1 (default): the same slope both ways, and no instruction
+// | e.g. 0.5 (`<q>-continuity-asym`, with continuity 4): thin objects in front of a wall are joined to it mostly by
+// the farther samples, solid boxes and rooms gain mostly from the nearer ones (README, "The bitmask, and the choices
+// made"); 3 VALU per sample on RDNA2.
+#ifndef _SSILVB_CONTINUITY_RECEDING
+  #define _SSILVB_CONTINUITY_RECEDING 1.0
+#endif
 // Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper).
 #ifndef _SSILVB_THICKNESS_MODEL
   #define _SSILVB_THICKNESS_MODEL 1

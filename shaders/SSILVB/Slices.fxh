@@ -243,9 +243,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             }
             // Coarser depth for far samples, read at the centre of its texel.
             float lod = SSILVB_DepthLod(dist);
-#if SSILVB_DEPTH_MIPS == 1
-            suv = SSILVB_TexelCentre(suv, 0.0, prm.pixelSize); // one level: every sample at its own texel
-#elif _SSILVB_DEPTH_FILTER == 1
+#if _SSILVB_DEPTH_FILTER == 1
             suv = SSILVB_CentreTexel(suv, lod, prm.pixelSize);
             lod = 0.0;
 #else

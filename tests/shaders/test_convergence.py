@@ -37,26 +37,20 @@ def test_ao_error_does_not_rise_with_quality(folder, gpu):
 
 
 def test_continuity_taken_apart_by_direction(gpu):
-    """_SSILVB_CONTINUITY_RECEDING (an option, off by default): samples farther than the one before them join at
-    their own slope. At factor 1 it is the default's test exactly; at continuity 4 with farther samples at half of
-    it, a solid box's corner darkens as with continuity 4 both ways (AO closer to the reference than the
-    default's), and the thin pole is no longer joined to the wall behind it as it is then (README, "The bitmask,
-    and the choices made")."""
-    import numpy as np
-
+    """_SSILVB_CONTINUITY_RECEDING (1 by default: the same slope both ways, which tests/test_isa.py's VALU bounds
+    keep free): samples farther than the one before them join at their own slope. At continuity 4 with farther
+    samples at half of it, a solid box's corner darkens as with continuity 4 both ways (AO closer to the reference
+    than the default's), and the thin pole is no longer joined to the wall behind it as it is then (README, "The
+    bitmask, and the choices made")."""
     def ao(name, defines=None, uniforms=None):
         cap = load_capture(REPO / "captures" / name)
         res = run_effect(cap, defines=defines, uniforms=uniforms, device=gpu, repeat=1, warmup=0)
-        return res.result("ao"), ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"]
+        return ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"]
 
     asym = ({"_SSILVB_CONTINUITY_RECEDING": "0.5"}, {"SSILVB_Continuity": "4"})
-    same, _ = ao("box-corner", {"_SSILVB_CONTINUITY_RECEDING": "1.0"})
-    default, box_default = ao("box-corner")
-    assert np.array_equal(same, default)
-    _, box_asym = ao("box-corner", *asym)
-    _, box_4 = ao("box-corner", uniforms={"SSILVB_Continuity": "4"})
+    box_default, box_asym = ao("box-corner"), ao("box-corner", *asym)
+    box_4 = ao("box-corner", uniforms={"SSILVB_Continuity": "4"})
     assert box_asym < box_default - 0.001 and abs(box_asym - box_4) < 0.0005, (box_default, box_asym, box_4)
-    _, pole_asym = ao("pole", *asym)
-    _, pole_4 = ao("pole", uniforms={"SSILVB_Continuity": "4"})
-    _, pole_default = ao("pole")
+    pole_default, pole_asym = ao("pole"), ao("pole", *asym)
+    pole_4 = ao("pole", uniforms={"SSILVB_Continuity": "4"})
     assert pole_asym < 0.6 * pole_4 and pole_asym < pole_default + 0.0005, (pole_default, pole_asym, pole_4)
