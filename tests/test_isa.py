@@ -77,16 +77,18 @@ def test_an_unknown_family_is_refused():
 # adding each sample's light to the pixel's sum, weighted by its slice, in place of a per-slice sum (3 registers
 # fewer through the march) made them 186 / 153 and 201 / 160; the mip levels' floor(log2) read from the step
 # distance's exponent (a transcendental fewer per sample, a VALU more), 187 / 154 and 202 / 161, AO 149 / 109 and
-# 158 / 112.
+# 158 / 112; the steps' power law with the division by the step count taken into the span once per pixel (a
+# register and an instruction fewer per sample), 184 / 151 and 197 / 158, AO 148 / 108 and 157 / 111.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.23},
-          "vega10": {("ao-medium", "gtao-medium"): 1.43, ("medium", "hbil-medium"): 1.26}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 150, "medium": 188}, "vega10": {"ao-medium": 159, "medium": 203}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.38, ("medium", "hbil-medium"): 1.23},
+          "vega10": {("ao-medium", "gtao-medium"): 1.42, ("medium", "hbil-medium"): 1.25}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 149, "medium": 185}, "vega10": {"ao-medium": 158, "medium": 198}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
-# (the source is a uniform): measured 289 on navi21, 292 on vega10 (279 and 277 before the normal and V were made
-# again per slice to free the march's registers, 293 and 297 before the light was summed per sample), where the
-# directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459.
-SLICE_BODY_VALU = {"navi21": {"medium": 291}, "vega10": {"medium": 294}}
+# (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
+# per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
+# were made again per slice to free the march's registers, 293 and 297 before the light was summed per sample),
+# where the directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459.
+SLICE_BODY_VALU = {"navi21": {"medium": 293}, "vega10": {"medium": 298}}
 # Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 24 / 12, vega10 7 / 3): not below today's,
 # and at least the baseline's in the same call (the issue's target) where that holds: on vega10 AO alone is a wave
 # behind GTAO (40 VGPRs against 36, 6 waves against 7), an open part of the issue. (On navi21 the default was two

@@ -141,30 +141,32 @@ SSILVB_Slice SSILVB_MakeSlice(float phi, float3 V, float3 N, float2 pixelSize)
 struct SSILVB_Steps
 {
     int steps;
-    float invSteps;
+    float jitter;
     float nearSpan;   // pixels from the first step (1 px) to the AO radius (at least 1 px)
-    float invFarSteps;
-    float farSpan;    // pixels from there to the indirect radius
+    float nearScale;  // nearSpan / steps^power: step j lies (j + jitter)^power nearScale pixels past the first
+    float farScale;   // the same for the far steps, from the AO radius to the indirect radius
 };
 
-SSILVB_Steps SSILVB_MakeSteps(int steps, int farSteps, float radiusPx, float giRadiusPx)
+SSILVB_Steps SSILVB_MakeSteps(int steps, int farSteps, float radiusPx, float giRadiusPx, float jitter, float power)
 {
     SSILVB_Steps st;
     st.steps = steps;
-    st.invSteps = 1.0 / float(max(steps, 1));
+    st.jitter = jitter;
     st.nearSpan = max(radiusPx - 1.0, 0.0);
-    st.invFarSteps = 1.0 / float(max(farSteps, 1));
-    st.farSpan = max(giRadiusPx - 1.0 - st.nearSpan, 0.0);
+    st.nearScale = st.nearSpan * pow(float(max(steps, 1)), -power);
+    st.farScale = max(giRadiusPx - 1.0 - st.nearSpan, 0.0) * pow(float(max(farSteps, 1)), -power);
     return st;
 }
 
-// Distance in pixels of step j (0-based) of one side: the AO radius's steps, then the far ones.
-float SSILVB_StepDistance(SSILVB_Steps st, int j, float jitter, float power)
+// Distance in pixels of step j (0-based) of one side: the AO radius's steps, then the far ones. The power law
+// ((j + jitter) / steps)^power of the span, with the division taken into the span once per pixel (nearScale,
+// farScale): a register and an instruction fewer per sample than scaling each step.
+float SSILVB_StepDistance(SSILVB_Steps st, int j, float power)
 {
     bool far = j >= st.steps;
-    float t = pow((float(far ? j - st.steps : j) + jitter) * (far ? st.invFarSteps : st.invSteps), power);
+    float t = pow(float(far ? j - st.steps : j) + st.jitter, power);
     // The far steps start where the near ones end, 1 + nearSpan: two spans are all a pixel keeps.
-    return 1.0 + (far ? st.nearSpan + t * st.farSpan : t * st.nearSpan);
+    return 1.0 + (far ? st.nearSpan + t * st.farScale : t * st.nearScale);
 }
 
 // Cosine-weighted mass of the slice from n - pi/2 to t: GTAO's arc integral (XeGTAO's iarc), signed so that

@@ -204,7 +204,7 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
 // radius (both in pixels), each sample read at the centre of its depth texel.
 void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
                        inout float fetched, SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 uv,
-                       float jitter, SSILVB_Steps st, float w)
+                       SSILVB_Steps st, float w)
 {
     int steps = prm.steps + prm.farSteps; // per side
     bool full = false;
@@ -218,7 +218,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #endif
         [loop] for (int j = 0; j < steps; j++)
         {
-            float dist = SSILVB_StepDistance(st, j, jitter, prm.power);
+            float dist = SSILVB_StepDistance(st, j, prm.power);
             float2 suv = uv + sgn * s.dirUV * dist;
             bool edge = false;
             if (any(suv < 0.0) || any(suv > 1.0))
@@ -350,8 +350,8 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         return r;
     }
 #endif
-    SSILVB_Steps st = SSILVB_MakeSteps(prm.steps, prm.farSteps, radiusPx, giRadiusPx);
     float2 noise = SSILVB_Noise(pixel, prm.frame);
+    SSILVB_Steps st = SSILVB_MakeSteps(prm.steps, prm.farSteps, radiusPx, giRadiusPx, noise.y, prm.power);
     float wSum = 0.0, aoSum = 0.0;
     float3 giSum = 0.0, ambSum = 0.0, openSum = 0.0, specSum = 0.0;
     SSILVB_Counts count;
@@ -375,7 +375,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
         float3 spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
-        SSILVB_MarchSlice(vis, giSum, spec, count, fetched, s, px, prm, uv, noise.y, st, w);
+        SSILVB_MarchSlice(vis, giSum, spec, count, fetched, s, px, prm, uv, st, w);
         float sliceAO = SSILVB_VisibilityAO(vis, s);
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
