@@ -48,9 +48,13 @@ def capture_thumbnail(capture: Path, out: Path, gap: int = 4) -> None:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 4 and sys.argv[1] == "--capture":
-        capture_thumbnail(Path(sys.argv[2]), Path(sys.argv[3]))
-    elif len(sys.argv) >= 3:
-        tile([Path(p) for p in sys.argv[2:]], Path(sys.argv[1]))
+    args = sys.argv[1:]
+    columns = 3
+    if len(args) >= 2 and args[0] == "--columns" and args[1].isdigit() and int(args[1]) > 0:
+        columns, args = int(args[1]), args[2:]
+    if len(args) == 3 and args[0] == "--capture":
+        capture_thumbnail(Path(args[1]), Path(args[2]))
+    elif len(args) >= 2:
+        tile([Path(p) for p in args[1:]], Path(args[0]), columns=columns)
     else:
-        sys.exit("usage: python -m harness.preview OUT.png IMAGE.png ...  |  --capture CAPTURE OUT.png")
+        sys.exit("usage: python -m harness.preview [--columns N] OUT.png IMAGE.png ...  |  --capture CAPTURE OUT.png")

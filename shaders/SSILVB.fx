@@ -269,7 +269,7 @@ uniform float SSILVB_Roughness <
 
 uniform int SSILVB_DebugView <
     ui_type = "combo";
-    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0Ambient share\0Albedo estimate\0Depth over image\0Metric grid\0";
+    ui_items = "Off\0View depth\0Normals\0Ambient occlusion\0Directional ambient\0Indirect light\0Specular\0Bitmask occupancy\0Sample classes\0Ambient share\0Albedo estimate\0Depth over image\0Metric grid\0Thickness\0";
     ui_label = "Debug view";
     ui_tooltip = "View depth: grey, logarithmic from the near plane to the far plane.\n"
                  "Normals: view space, x right = red, y up = green, towards the camera = blue.\n"
@@ -279,7 +279,9 @@ uniform int SSILVB_DebugView <
                  "Depth over image: depth's edges must lie on the image's. Upside down or mirrored: set\n"
                  "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN or _IS_MIRRORED; near bright, far dark: _IS_REVERSED.\n"
                  "Metric grid: lines every metre on surfaces. With the field of view and the near plane right,\n"
-                 "they make squares on floors and walls; a wrong FOV stretches them across the screen.";
+                 "they make squares on floors and walls; a wrong FOV stretches them across the screen.\n"
+                 "Thickness (_SSILVB_THICKNESS_MODEL 2): each pixel's thickness over the growing model's,\n"
+                 "white as thick as that, darker thinner (poles, boards).";
     ui_category = "Debug";
     output = "ambient_share:9 albedo:10"; // the debug views that show an estimate of the accurate composite
 > = 0;
@@ -328,6 +330,11 @@ texture SSILVB_DepthTex : DEPTH;
   #define _SSILVB_VIEW_DEPTH_MIPS SSILVB_DEPTH_MIPS
 #endif
 texture _SSILVB_TEX(_ViewDepthTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = R32F; MipLevels = _SSILVB_VIEW_DEPTH_MIPS; };
+#if _SSILVB_THICKNESS_PASS
+// What the slice pass's samples read, in one fetch: view z (x) and the surface's thickness there (y, view units;
+// SSILVB/Thickness.fxh). 64 bits a texel where depth alone is 32.
+texture _SSILVB_TEX(_DepthThicknessTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RG32F; MipLevels = _SSILVB_VIEW_DEPTH_MIPS; };
+#endif
 // View-space normal in xyz.
 texture _SSILVB_TEX(_NormalsTex) { Width = BUFFER_WIDTH; Height = BUFFER_HEIGHT; Format = RGBA16F; };
 #if SSILVB_FEATURES >= 1
@@ -363,6 +370,9 @@ texture _SSILVB_TEX(_SlicesSkipsTex) < output = "sky_pixels:r tiny_radius_pixels
 sampler sSSILVB_ColorTex { Texture = SSILVB_ColorTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_DepthTex { Texture = SSILVB_DepthTex; MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 sampler sSSILVB_ViewDepthTex { Texture = _SSILVB_TEX(_ViewDepthTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+#if _SSILVB_THICKNESS_PASS
+sampler sSSILVB_DepthThicknessTex { Texture = _SSILVB_TEX(_DepthThicknessTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
+#endif
 sampler sSSILVB_NormalsTex { Texture = _SSILVB_TEX(_NormalsTex); MagFilter = POINT; MinFilter = POINT; MipFilter = POINT; };
 #if SSILVB_FEATURES >= 1
 sampler sSSILVB_RadianceTex { Texture = _SSILVB_TEX(_RadianceTex); MagFilter = LINEAR; MinFilter = LINEAR; MipFilter = POINT; };
@@ -403,6 +413,12 @@ float2 SSILVB_PixelUV(int2 p) { return (float2(p) + 0.5) * SSILVB_PixelSize; }
 
 float SSILVB_FetchViewZ(float2 uv, float lod) { return tex2Dlod(sSSILVB_ViewDepthTex, float4(uv, 0.0, lod)).x; }
 
+#if _SSILVB_THICKNESS_PASS
+float2 SSILVB_FetchDepthThickness(float2 uv, float lod)
+{
+    return tex2Dlod(sSSILVB_DepthThicknessTex, float4(uv, 0.0, lod)).xy;
+}
+#endif
 float3 SSILVB_FetchNormal(float2 uv) { return tex2Dlod(sSSILVB_NormalsTex, float4(uv, 0.0, 0.0)).xyz; }
 
 #if SSILVB_FEATURES >= 1
@@ -464,6 +480,7 @@ float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT)
 #endif
 
 #include "SSILVB/Slices.fxh"
+#include "SSILVB/Thickness.fxh"
 
 // View-space position at integer pixel `p`; z = 0 outside the screen (SSILVB_SideError reads that as "no tap").
 float3 SSILVB_PositionAt(int2 p, float2 tanHalfFov)
@@ -490,6 +507,21 @@ float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     float raw = tex2Dlod(sSSILVB_DepthTex, float4(SSILVB_DepthUV(uv), 0.0, 0.0)).x;
     return SSILVB_ViewZ(SSILVB_SanitizedLinearDepth(raw), SSILVB_NearPlane);
 }
+
+#if _SSILVB_THICKNESS_PASS
+// DepthThickness: view z again, beside each pixel's thickness: its surface's extent across the screen, where that
+// is under the growing model's max(Thickness, growth z) (SSILVB/Thickness.fxh).
+float2 PS_DepthThickness(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
+{
+    float z = SSILVB_FetchViewZ(uv, 0.0);
+    float cap = max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);
+    if (SSILVB_IsSky(z, SSILVB_NearPlane))
+        return float2(z, cap);
+    float2 tanHalfFov = SSILVB_CameraTanHalfFov();
+    float focalPx = 0.5 * BUFFER_HEIGHT / tanHalfFov.y;
+    return float2(z, SSILVB_SurfaceThickness(uv, z, cap, focalPx, tanHalfFov, SSILVB_PixelSize, SSILVB_Thickness));
+}
+#endif
 
 // Normals: view-space normals reconstructed from ViewDepth.
 float4 PS_Normals(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
@@ -764,6 +796,15 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
         return float4(lerp(color.rgb, SSILVB_DepthGrey(z), 0.5), 1.0);
     if (SSILVB_DebugView == 12)
         return float4(SSILVB_MetricGrid(uv, z) ? float3(1.0, 0.9, 0.0) : color.rgb * 0.5, 1.0);
+    if (SSILVB_DebugView == 13)
+    {
+#if _SSILVB_THICKNESS_PASS
+        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);
+        return float4(thick.xxx, 1.0);
+#else
+        return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with _SSILVB_THICKNESS_MODEL 2
+#endif
+    }
     if (SSILVB_DebugView == 2)
     {
         float3 n = SSILVB_FetchNormal(uv);
@@ -842,6 +883,9 @@ technique _SSILVB_TECHNIQUE <
 {
     pass ViewDepth { VertexShader = SSILVB_VS; PixelShader = PS_ViewDepth; RenderTarget = _SSILVB_TEX(_ViewDepthTex); }
     pass Normals   { VertexShader = SSILVB_VS; PixelShader = PS_Normals;   RenderTarget = _SSILVB_TEX(_NormalsTex); }
+#if _SSILVB_THICKNESS_PASS
+    pass DepthThickness { VertexShader = SSILVB_VS; PixelShader = PS_DepthThickness; RenderTarget = _SSILVB_TEX(_DepthThicknessTex); }
+#endif
 #if SSILVB_FEATURES >= 1
     pass Radiance  { VertexShader = SSILVB_VS; PixelShader = PS_Radiance;  RenderTarget = _SSILVB_TEX(_RadianceTex); }
     pass Quantiles { VertexShader = SSILVB_VS; PixelShader = PS_Quantiles; RenderTarget = _SSILVB_TEX(_QuantilesTex); }

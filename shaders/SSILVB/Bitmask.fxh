@@ -196,6 +196,8 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 {
 #if _SSILVB_THICKNESS_MODEL == 0
     float thickness = prm.thickness;
+#elif _SSILVB_THICKNESS_MODEL == 2
+    float thickness = smp.thickness; // its surface's extent across the screen, capped as below (SSILVB/Thickness.fxh)
 #else
     // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big objects.
     float thickness = max(prm.thickness, _SSILVB_THICKNESS_GROWTH * smp.position.z);

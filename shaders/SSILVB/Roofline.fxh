@@ -10,7 +10,12 @@
 
 void SSILVB_FetchOnly(inout float fetched, float2 suv, float lod, float radianceLod)
 {
+#if _SSILVB_THICKNESS_PASS
+    float2 zt = SSILVB_FetchDepthThickness(suv, lod); // what the slice pass's samples read (SSILVB_MakeSample)
+    fetched += zt.x + zt.y;
+#else
     fetched += SSILVB_FetchViewZ(suv, lod);
+#endif
 #if SSILVB_FEATURES >= 2
     fetched += SSILVB_FetchNormal(suv).x + SSILVB_FetchRadiance(suv, radianceLod).x;
 #endif

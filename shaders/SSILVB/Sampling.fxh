@@ -78,6 +78,9 @@ struct SSILVB_Sample
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
     bool near;          // within the AO radius (it occludes for AO, not only for indirect light)
+#if _SSILVB_THICKNESS_PASS
+    float thickness;    // its surface's thickness (_SSILVB_THICKNESS_MODEL 2, SSILVB/Thickness.fxh)
+#endif
 };
 
 // One slice: the plane through the eye, the pixel and a screen direction.

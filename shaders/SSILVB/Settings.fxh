@@ -78,11 +78,19 @@
 #ifndef _SSILVB_CONTINUITY_RECEDING
   #define _SSILVB_CONTINUITY_RECEDING 1.0
 #endif
-// Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper).
+// Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper)
+// | 2 its surface's extent across the screen where that is less than model 1's (a DepthThickness pass; thin poles
+// and columns in front of a wall stop darkening it, boards seen edge-on are taken as thin as their edge:
+// SSILVB/Thickness.fxh). Model 2 is the bitmask's: the horizon baselines have no thickness.
 #ifndef _SSILVB_THICKNESS_MODEL
   #define _SSILVB_THICKNESS_MODEL 1
 #endif
-// With _SSILVB_THICKNESS_MODEL 1: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
+#if _SSILVB_THICKNESS_MODEL == 2 && _SSILVB_VISIBILITY == 0
+  #define _SSILVB_THICKNESS_PASS 1
+#else
+  #define _SSILVB_THICKNESS_PASS 0
+#endif
+// With _SSILVB_THICKNESS_MODEL 1 and 2: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
 #ifndef _SSILVB_THICKNESS_GROWTH
   #define _SSILVB_THICKNESS_GROWTH 0.1
 #endif

@@ -11,6 +11,7 @@
 //
 // The including file provides the accessors (FidelityFX style: the core never touches resources):
 //   float  SSILVB_FetchViewZ(float2 uv, float lod);
+//   float2 SSILVB_FetchDepthThickness(float2 uv, float lod); // view z and thickness (_SSILVB_THICKNESS_PASS only)
 //   float3 SSILVB_FetchNormal(float2 uv);
 //   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 1
 //   SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float3 V, float3 ortho, float2 tanHalfFov); // per slice,
@@ -90,7 +91,13 @@ float SSILVB_GGX(float NdotH, float alpha)
 SSILVB_Sample SSILVB_MakeSample(SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn)
 {
     SSILVB_Sample smp;
+#if _SSILVB_THICKNESS_PASS
+    float2 zt = SSILVB_FetchDepthThickness(suv, lod); // one fetch (SSILVB/Thickness.fxh)
+    smp.position = SSILVB_ViewPosition(suv, zt.x, prm.tanHalfFov);
+    smp.thickness = zt.y;
+#else
     smp.position = SSILVB_ViewPosition(suv, SSILVB_FetchViewZ(suv, lod), prm.tanHalfFov);
+#endif
     smp.delta = smp.position - px.P;
     smp.d2 = dot(smp.delta, smp.delta);
     smp.dist = dist;

@@ -33,9 +33,9 @@ def ao_of(res):
 
 
 @pytest.mark.parametrize("effect, defines", [
-    (SSILVB, {}), (SSILVB, {"_SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"SSILVB_DEPTH_MIPS": "1"}),
-    (GTAO, {}), (HBIL, {}),
-], ids=["default", "thickness-constant", "mips-1", "gtao", "hbil"])
+    (SSILVB, {}), (SSILVB, {"_SSILVB_THICKNESS_MODEL": "0"}), (SSILVB, {"_SSILVB_THICKNESS_MODEL": "1"}),
+    (SSILVB, {"SSILVB_DEPTH_MIPS": "1"}), (GTAO, {}), (HBIL, {}),
+], ids=["default", "thickness-constant", "thickness-growing", "mips-1", "gtao", "hbil"])
 def test_open_planes_are_unoccluded(gpu, effect, defines):
     """A plane under open sky has AO = 1 (within 0.01) away from the frame border, facing or tilted."""
     for scene in ("plane-facing", "plane-open"):

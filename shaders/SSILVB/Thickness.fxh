@@ -1,0 +1,85 @@
+// SSILVB/Thickness.fxh: how thick each depth sample is taken to be (_SSILVB_THICKNESS_MODEL 2, the DepthThickness
+// pass). A depth buffer holds front faces only; the bitmask needs the back face too (SSILVB/Bitmask.fxh). The
+// growing model, max(Thickness, 0.1 z), takes a pole 5 m away as 0.5 m thick, and the wall behind it is then
+// over-occluded, the more the more samples land on the pole: its AO error rose with quality (README, "Depth for
+// far samples, and thickness"). Thin objects are thin across the screen too, and that the depth buffer does show:
+// here a pixel's thickness is its surface's extent across the screen, where that is less than the cap.
+//
+// Along 4 lines through the pixel (the axes and the diagonals), each side is walked out in steps growing by half
+// until depth falls away behind the surface (by more than the Thickness setting and more than a slope of
+// SSILVB_THICKNESS_FALL_SLOPE: one surface at grazing angles, a thin object against a wall behind it); the line's
+// width is the view-space distance between the two ends, plus half of each last step. A line that finds no fall
+// before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short in every
+// direction but along the object; a line along a convex object's rim is short too, but the line across the rim is
+// not: so each pair of perpendicular lines says its longer width, and the pixel takes the lower of the two pairs.
+// What it cannot see: a board seen edge-on (shelves, a table top at eye level) shows only its edge, and is taken
+// as thin as that edge (README, "Thickness from the surface's extent").
+//
+// The including file provides SSILVB_FetchViewZ(uv, lod) (SSILVB/Slices.fxh's accessor).
+#ifndef _SSILVB_THICKNESS_FXH
+#define _SSILVB_THICKNESS_FXH
+
+#include "Depth.fxh"
+
+// A tap is off the surface where depth grows by more than this many times the lateral step (8: about 83 degrees
+// from facing the camera; grazing floors and table tops stay one surface, a pole in front of a wall does not).
+static const float SSILVB_THICKNESS_FALL_SLOPE = 8.0;
+// Taps per side: steps 1, 2, 3, 5, 8, ... 140 pixels.
+static const int SSILVB_THICKNESS_TAPS = 12;
+
+// One side of one line: walks from the pixel (uv, view depth z) along `dir` (pixels) until depth falls away.
+// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space), `gap` half of the
+// lateral step beyond it.
+bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float focalPx, float2 tanHalfFov,
+                       float2 pixelSize, float thickness, out float3 end, out float gap)
+{
+    float len = length(dir);
+    float prevZ = z, prevD = 0.0, d = 1.0;
+    bool fell = false;
+    gap = 0.0;
+    [loop] for (int i = 0; i < SSILVB_THICKNESS_TAPS && d * len <= reachPx; i++)
+    {
+        float2 tuv = uv + dir * (d * pixelSize);
+        if (any(tuv < 0.0) || any(tuv > 1.0))
+            break; // off screen: unknown
+        float zt = SSILVB_FetchViewZ(tuv, 0.0);
+        float lateral = (d - prevD) * len * prevZ / focalPx;
+        if (zt - prevZ > max(thickness, SSILVB_THICKNESS_FALL_SLOPE * lateral))
+        {
+            fell = true;
+            gap = 0.5 * lateral;
+            break;
+        }
+        prevZ = zt;
+        prevD = d;
+        d = max(d + 1.0, floor(d * 1.5 + 0.5));
+    }
+    end = SSILVB_ViewPosition(uv + dir * (prevD * pixelSize), prevZ, tanHalfFov);
+    return fell;
+}
+
+// The width of the surface along line `dir` through the pixel, or `cap` where either side finds no fall.
+float SSILVB_SurfaceWidth(float2 uv, float z, float2 dir, float cap, float focalPx, float2 tanHalfFov,
+                          float2 pixelSize, float thickness)
+{
+    float reachPx = cap * focalPx / z; // the cap's extent in pixels at the pixel's depth
+    float3 endA, endB;
+    float gapA, gapB;
+    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endA, gapA);
+    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endB, gapB);
+    return fellA && fellB ? min(length(endA - endB) + gapA + gapB, cap) : cap;
+}
+
+// The thickness of the surface at pixel uv (view depth z), at most `cap` (the growing model's) and at least a
+// fiftieth of it.
+float SSILVB_SurfaceThickness(float2 uv, float z, float cap, float focalPx, float2 tanHalfFov, float2 pixelSize,
+                              float thickness)
+{
+    float across = max(SSILVB_SurfaceWidth(uv, z, float2(1.0, 0.0), cap, focalPx, tanHalfFov, pixelSize, thickness),
+                       SSILVB_SurfaceWidth(uv, z, float2(0.0, 1.0), cap, focalPx, tanHalfFov, pixelSize, thickness));
+    float diagonal = max(SSILVB_SurfaceWidth(uv, z, float2(1.0, 1.0), cap, focalPx, tanHalfFov, pixelSize, thickness),
+                         SSILVB_SurfaceWidth(uv, z, float2(1.0, -1.0), cap, focalPx, tanHalfFov, pixelSize, thickness));
+    return max(min(across, diagonal), 0.02 * cap);
+}
+
+#endif // _SSILVB_THICKNESS_FXH

@@ -1,0 +1,71 @@
+"""The thickness estimate (_SSILVB_THICKNESS_MODEL 2, SSILVB/Thickness.fxh) on analytic scenes: a sample is as thick
+as its surface is wide across the screen, where that is less than the growing model's max(Thickness, 0.1 z). A
+pole 0.12 wide and deep is taken as about that thick, the wall behind it and open planes as the cap; and AO then
+stops over-occluding the wall behind the pole, where the growing model darkens it (README, "Thickness from the
+surface's extent")."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from conftest import REPO, synthetic_capture
+from harness import run_effect
+
+SSILVB = REPO / "shaders" / "SSILVB.fx"
+EXTENT = {"_SSILVB_THICKNESS_MODEL": "2"}
+GROWING = {"_SSILVB_THICKNESS_MODEL": "1"}
+
+
+def _thickness(res) -> tuple[np.ndarray, np.ndarray]:
+    """View z and thickness as the slice pass reads them."""
+    tex = res.outputs["SSILVB_DepthThicknessTex"]
+    return tex[..., 0], tex[..., 1]
+
+
+def _cap(z: np.ndarray) -> np.ndarray:
+    return np.maximum(0.25, 0.1 * z)  # SSILVB_Thickness's default, _SSILVB_THICKNESS_GROWTH
+
+
+def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
+    """Pole 0.12 x 0.12 at z = 5, wall at z = 6, 320 x 180 (the pole about 4 pixels wide): on the pole the estimate
+    lies within a factor 2 of its width (the cap is 0.5), on the wall away from the pole it is the cap exactly."""
+    cap, hit = synthetic_capture("pole", 320, 180, 60.0, "reversed")
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
+    z, t = _thickness(res)
+    ys, xs = np.mgrid[0:180, 0:320]
+    inner = (ys > 10) & (ys < 170)
+    pole = (hit.object == 1) & inner
+    assert pole.sum() > 300
+    assert 0.06 <= np.median(t[pole]) <= 0.24 and t[pole].max() < 0.5, (np.median(t[pole]), t[pole].max())
+    # the pole's edge pixels say the same within a factor 2: no rim of thinner or thicker taps
+    assert np.percentile(t[pole], 5) >= 0.04 and np.percentile(t[pole], 95) <= 0.3
+    wall = (hit.object == 0) & inner & (np.abs(xs - 160) > 12)
+    np.testing.assert_allclose(t[wall], _cap(z[wall]), rtol=1e-5)
+
+
+@pytest.mark.parametrize("scene", ["plane-facing", "plane-tilted", "plane-open"])
+def test_open_surfaces_keep_the_cap(gpu, scene):
+    """On a plane, facing, tilted or running to the horizon, depth never falls away but at the horizon: every
+    pixel keeps the growing model's thickness, so model 2 changes nothing there."""
+    cap, hit = synthetic_capture(scene, 160, 90, 60.0, "reversed")
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
+    z, t = _thickness(res)
+    surface = np.isfinite(hit.z)
+    np.testing.assert_allclose(t[surface], _cap(z[surface]), rtol=1e-5)
+
+
+def test_the_wall_behind_a_thin_pole_is_not_over_occluded(gpu):
+    """At Ultra, where more samples land on the pole, the growing model takes the pole as 0.5 thick and darkens the
+    wall behind it; with the estimate the wall's AO error within 20 pixels of the pole is at most half the growing
+    model's (the ray-cast reference of tests/shaders/test_lighting.py)."""
+    from test_lighting import reference_ao
+    w, h = 128, 72
+    cap, hit = synthetic_capture("pole", w, h, 60.0, "reversed")
+    ys, xs, ref = reference_ao("pole", hit, step=2)
+    near_pole = (hit.object[ys, xs] == 0) & (np.abs(xs - w / 2) < 20)
+    err = {}
+    for name, defines in (("growing", GROWING), ("extent", EXTENT)):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **defines},
+                         uniforms={"SSILVB_Quality": "3"})
+        err[name] = np.abs(res.result("ao")[ys, xs] - ref)[near_pole].mean()
+    assert err["extent"] < 0.5 * err["growing"], err
