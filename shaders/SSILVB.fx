@@ -147,8 +147,10 @@ uniform float SSILVB_Radius <
 uniform float SSILVB_Thickness <
     ui_type = "drag"; ui_min = 0.001; ui_max = 10.0; ui_step = 0.001; ui_units = " m";
     ui_label = "Thickness";
-    ui_tooltip = "Assumed thickness of everything on screen. Thin values let light pass behind poles and\n"
-                 "fences (the point of the bitmask); thick values approach horizon-based AO.";
+    ui_tooltip = "Thickness of what is on screen, or 0.1 x its distance where that is more; objects narrower\n"
+                 "across the screen than that (poles, fences) are taken as thick as they are wide.\n"
+                 "Thin values let light pass behind objects (the point of the bitmask); thick values approach\n"
+                 "horizon-based AO.";
     ui_category = "Sampling";
 > = 0.25;
 
@@ -280,7 +282,7 @@ uniform int SSILVB_DebugView <
                  "RESHADE_DEPTH_INPUT_IS_UPSIDE_DOWN or _IS_MIRRORED; near bright, far dark: _IS_REVERSED.\n"
                  "Metric grid: lines every metre on surfaces. With the field of view and the near plane right,\n"
                  "they make squares on floors and walls; a wrong FOV stretches them across the screen.\n"
-                 "Thickness (_SSILVB_THICKNESS_MODEL 2): each pixel's thickness over the growing model's,\n"
+                 "Thickness: each pixel's thickness (its surface's extent across the screen) over the cap,\n"
                  "white as thick as that, darker thinner (poles, boards).";
     ui_category = "Debug";
     output = "ambient_share:9 albedo:10"; // the debug views that show an estimate of the accurate composite

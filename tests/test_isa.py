@@ -78,11 +78,13 @@ def test_an_unknown_family_is_refused():
 # fewer through the march) made them 186 / 153 and 201 / 160; the mip levels' floor(log2) read from the step
 # distance's exponent (a transcendental fewer per sample, a VALU more), 187 / 154 and 202 / 161, AO 149 / 109 and
 # 158 / 112; the steps' power law with the division by the step count taken into the span once per pixel (a
-# register and an instruction fewer per sample), 184 / 151 and 197 / 158, AO 148 / 108 and 157 / 111.
+# register and an instruction fewer per sample), 184 / 151 and 197 / 158, AO 148 / 108 and 157 / 111; each sample's
+# thickness read with its depth (_SSILVB_THICKNESS_MODEL 2), in place of max(Thickness, 0.1 z), 182 / 151 and
+# 195 / 158, AO 146 / 108 = 1.35 and 155 / 111 = 1.40.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.38, ("medium", "hbil-medium"): 1.23},
-          "vega10": {("ao-medium", "gtao-medium"): 1.42, ("medium", "hbil-medium"): 1.25}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 149, "medium": 185}, "vega10": {"ao-medium": 158, "medium": 198}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.36, ("medium", "hbil-medium"): 1.22},
+          "vega10": {("ao-medium", "gtao-medium"): 1.41, ("medium", "hbil-medium"): 1.24}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 147, "medium": 183}, "vega10": {"ao-medium": 156, "medium": 196}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V

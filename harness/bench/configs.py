@@ -109,12 +109,13 @@ _FAMILIES = [
     ("ao-<q>-continuity-asym", ("medium", "ultra"), DEFAULT_EFFECT,
      {"SSILVB_FEATURES": "0", "_SSILVB_CONTINUITY_RECEDING": "0.5"}, {"SSILVB_Continuity": "4"},
      "AO only, continuity 4 nearer and 2 farther"),
-    ("<q>-thickness-extent", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "2"}, {},
-     "each sample as thick as its surface is wide across the screen (a DepthThickness pass), at most the default's"),
-    ("ao-<q>-thickness-extent", ("medium", "ultra"), DEFAULT_EFFECT,
-     {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_MODEL": "2"}, {}, "AO only, thickness from the surface's extent"),
+    ("<q>-thickness-growing", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "1"}, {},
+     "every sample max(Thickness, 0.1 z) thick (the default takes its surface's extent across the screen where "
+     "that is less)"),
+    ("ao-<q>-thickness-growing", ("medium", "ultra"), DEFAULT_EFFECT,
+     {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_MODEL": "1"}, {}, "AO only, the growing thickness"),
     ("<q>-thickness-0.05", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_GROWTH": "0.05"}, {},
-     "thickness growing half as fast with distance: max(Thickness, 0.05 z)"),
+     "the thickness's cap growing half as fast with distance: max(Thickness, 0.05 z)"),
     ("<q>-edge-plane", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE": "1"}, {},
      "where a slice leaves the screen, the surface at the edge taken to go on beyond it as a plane (occluding "
      "ambient light and lighting; off by default)"),

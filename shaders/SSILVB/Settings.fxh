@@ -78,12 +78,13 @@
 #ifndef _SSILVB_CONTINUITY_RECEDING
   #define _SSILVB_CONTINUITY_RECEDING 1.0
 #endif
-// Thickness of a depth sample: 1 grows with distance, max(Thickness, growth z) (default) | 0 constant (the paper)
-// | 2 its surface's extent across the screen where that is less than model 1's (a DepthThickness pass; thin poles
-// and columns in front of a wall stop darkening it, boards seen edge-on are taken as thin as their edge:
-// SSILVB/Thickness.fxh). Model 2 is the bitmask's: the horizon baselines have no thickness.
+// Thickness of a depth sample: 2 its surface's extent across the screen where that is less than model 1's (default:
+// a DepthThickness pass, SSILVB/Thickness.fxh; thin poles and columns in front of a wall stop darkening it, and AO
+// error no longer rises with quality on any bundled capture at 960 x 540; boards seen edge-on are taken as thin as
+// their edge: README, "Thickness from the surface's extent") | 1 grows with distance, max(Thickness, growth z)
+// (GT-VBGI's idea) | 0 constant (the paper). Model 2 is the bitmask's: the horizon baselines have no thickness.
 #ifndef _SSILVB_THICKNESS_MODEL
-  #define _SSILVB_THICKNESS_MODEL 1
+  #define _SSILVB_THICKNESS_MODEL 2
 #endif
 #if _SSILVB_THICKNESS_MODEL == 2 && _SSILVB_VISIBILITY == 0
   #define _SSILVB_THICKNESS_PASS 1

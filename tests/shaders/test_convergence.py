@@ -1,8 +1,8 @@
 """AO that converges: on every bundled test-size capture, AO error against the path-traced reference does not
 rise from one quality preset to the next (ties within 0.001), so that more samples never make the picture
-worse. Two captures of thin objects in front of a wall still break it, from the thickness model (README,
-"Depth for far samples, and thickness"): they are listed, and the test fails when one of them starts to
-converge, so that the list cannot outlive the defect."""
+worse. One capture of thin objects in front of a wall still breaks it at this size, from the thickness (README,
+"Thickness from the surface's extent"): it is listed, and the test fails when it starts to converge, so that the
+list cannot outlive the defect."""
 from __future__ import annotations
 
 import pytest
@@ -13,7 +13,9 @@ from harness.run import REPO, run_effect
 
 QUALITIES = ["0", "1", "2", "3"]  # low, medium, high, ultra
 TIE = 0.001
-THICKNESS_DEFECT = {"pole", "columns"}  # AO error rises from High to Ultra: thin objects taken as thick
+# AO error rises from High to Ultra at this size (0.0208 -> 0.0226; not at 960 x 540): columns 0.1 m wide, 4 pixels
+# here (pole left the list when the thickness came from the surface's extent)
+THICKNESS_DEFECT = {"columns"}
 
 
 def _ao_errors(cap, gpu) -> list[float]:
