@@ -26,11 +26,14 @@ from .report import Records, ratio_range
 
 CAPTURES = ["demo-room", "open-sky", "fence", "holdout-market"]
 # medium-mips-1: every sample at its own texel, fewer instructions and scattered addresses (slower on the CPU driver
-# at 960 x 540; README, "Depth for far samples"): which side wins on a GPU's texture cache
-CONFIGS = ["low", "medium", "ultra", "medium-half", "medium-mips-1", "ao-medium", "gtao-medium", "hbil-medium",
-           "medium-fetchonly", "ao-medium-fetchonly"]
+# at 960 x 540; README, "Depth for far samples"): which side wins on a GPU's texture cache.
+# ao-medium-thickness-growing: without the DepthThickness pass and its 64-bit depth reads (README, "Thickness from
+# the surface's extent"): what they cost on a GPU
+CONFIGS = ["low", "medium", "ultra", "medium-half", "medium-mips-1", "ao-medium", "ao-medium-thickness-growing",
+           "gtao-medium", "hbil-medium", "medium-fetchonly", "ao-medium-fetchonly"]
 RATIOS = [("ao-medium", "gtao-medium"), ("medium", "hbil-medium"), ("medium-half", "medium"),
-          ("medium-mips-1", "medium"), ("medium", "medium-fetchonly"), ("ao-medium", "ao-medium-fetchonly")]
+          ("medium-mips-1", "medium"), ("ao-medium", "ao-medium-thickness-growing"), ("medium", "medium-fetchonly"),
+          ("ao-medium", "ao-medium-fetchonly")]
 
 
 def main(argv=None) -> int:
