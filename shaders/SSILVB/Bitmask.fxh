@@ -224,7 +224,9 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float dist = smp.dist * prm.continuityPx;
     // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
-    bool connected = abs(smp.position.z - v.prevZ) <= max(thickness, (dist - v.prevDist) * smp.position.z * slope);
+    // Joined within the thickness times _SSILVB_THICKNESS_JOIN (at its default 1 this folds away).
+    bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * thickness,
+                                                          (dist - v.prevDist) * smp.position.z * slope);
     float joined = connected ? v.prevU : uF;
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
