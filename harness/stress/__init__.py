@@ -219,7 +219,7 @@ def full_cases() -> list[Case]:
                 cases.append(Case(f"q{q}-f{features}-h{half}", *s, defines={"SSILVB_FEATURES": str(features),
                                                                               "SSILVB_HALF_RES": str(half)},
                                   uniforms={"SSILVB_Quality": str(q)}))
-    for variant in ({"_SSILVB_THICKNESS_MODEL": "0"}, {"SSILVB_DEPTH_MIPS": "1"},
+    for variant in ({"_SSILVB_THICKNESS_MODEL": "0"}, {"_SSILVB_THICKNESS_MODEL": "1"}, {"SSILVB_DEPTH_MIPS": "1"},
                     {"_SSILVB_VISIBILITY": "1"}, {"_SSILVB_VISIBILITY": "2"}):
         name = "-".join(f"{k.lstrip('_')[7:].lower()}{v}" for k, v in variant.items())
         cases.append(Case(f"variant-{name}-special", *s, depth="special", colour="special", defines=variant))
