@@ -8,8 +8,9 @@
 // Along 4 lines through the pixel (the axes and the diagonals), each side is walked out in steps growing by half
 // until depth falls away behind the surface (by more than the Thickness setting and more than a slope of
 // SSILVB_THICKNESS_FALL_SLOPE: one surface at grazing angles, a thin object against a wall behind it); the line's
-// width is the view-space distance between the two ends, plus half of each last step. A line that finds no fall
-// before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short in every
+// width is the view-space distance between its last taps on the surface (half of each last step added to it, as
+// the surface's edge lies between, overshot: a 0.12 pole measured 0.19, and columns' AO rose with quality at
+// 320 x 180). A line that finds no fall before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short in every
 // direction but along the object; a line along a convex object's rim is short too, but the line across the rim is
 // not: so each pair of perpendicular lines says its longer width, and the pixel takes the lower of the two pairs.
 // What it cannot see: a board seen edge-on (shelves, a table top at eye level) shows only its edge, and is taken
@@ -28,15 +29,13 @@ static const float SSILVB_THICKNESS_FALL_SLOPE = 8.0;
 static const int SSILVB_THICKNESS_TAPS = 12;
 
 // One side of one line: walks from the pixel (uv, view depth z) along `dir` (pixels) until depth falls away.
-// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space), `gap` half of the
-// lateral step beyond it.
+// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space).
 bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float focalPx, float2 tanHalfFov,
-                       float2 pixelSize, float thickness, out float3 end, out float gap)
+                       float2 pixelSize, float thickness, out float3 end)
 {
     float len = length(dir);
     float prevZ = z, prevD = 0.0, d = 1.0;
     bool fell = false;
-    gap = 0.0;
     [loop] for (int i = 0; i < SSILVB_THICKNESS_TAPS && d * len <= reachPx; i++)
     {
         float2 tuv = uv + dir * (d * pixelSize);
@@ -47,7 +46,6 @@ bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float foca
         if (zt - prevZ > max(thickness, SSILVB_THICKNESS_FALL_SLOPE * lateral))
         {
             fell = true;
-            gap = 0.5 * lateral;
             break;
         }
         prevZ = zt;
@@ -64,10 +62,9 @@ float SSILVB_SurfaceWidth(float2 uv, float z, float2 dir, float cap, float focal
 {
     float reachPx = cap * focalPx / z; // the cap's extent in pixels at the pixel's depth
     float3 endA, endB;
-    float gapA, gapB;
-    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endA, gapA);
-    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endB, gapB);
-    return fellA && fellB ? min(length(endA - endB) + gapA + gapB, cap) : cap;
+    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endA);
+    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endB);
+    return fellA && fellB ? min(length(endA - endB), cap) : cap;
 }
 
 // The thickness of the surface at pixel uv (view depth z), at most `cap` (the growing model's) and at least a

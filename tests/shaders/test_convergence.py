@@ -1,8 +1,7 @@
 """AO that converges: on every bundled test-size capture, AO error against the path-traced reference does not
 rise from one quality preset to the next (ties within 0.001), so that more samples never make the picture
-worse. One capture of thin objects in front of a wall still breaks it at this size, from the thickness (README,
-"Thickness from the surface's extent"): it is listed, and the test fails when it starts to converge, so that the
-list cannot outlive the defect."""
+worse. pole and columns, thin objects in front of a wall, broke it until each sample's thickness came from its
+surface's extent across the screen (README, "Thickness from the surface's extent")."""
 from __future__ import annotations
 
 import pytest
@@ -13,9 +12,6 @@ from harness.run import REPO, run_effect
 
 QUALITIES = ["0", "1", "2", "3"]  # low, medium, high, ultra
 TIE = 0.001
-# AO error rises from High to Ultra at this size (0.0208 -> 0.0226; not at 960 x 540): columns 0.1 m wide, 4 pixels
-# here (pole left the list when the thickness came from the surface's extent)
-THICKNESS_DEFECT = {"columns"}
 
 
 def _ao_errors(cap, gpu) -> list[float]:
@@ -32,10 +28,7 @@ def test_ao_error_does_not_rise_with_quality(folder, gpu):
     cap = load_capture(folder)
     err = _ao_errors(cap, gpu)
     rises = [i for i in range(len(err) - 1) if err[i + 1] > err[i] + TIE]
-    if cap.name in THICKNESS_DEFECT:
-        assert rises, f"{cap.name} converges now ({err}): remove it from THICKNESS_DEFECT"
-    else:
-        assert not rises, f"{cap.name}: AO MAE low..ultra {[round(e, 4) for e in err]}"
+    assert not rises, f"{cap.name}: AO MAE low..ultra {[round(e, 4) for e in err]}"
 
 
 def test_continuity_taken_apart_by_direction(gpu):

@@ -28,7 +28,8 @@ def _cap(z: np.ndarray) -> np.ndarray:
 
 def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
     """Pole 0.12 x 0.12 at z = 5, wall at z = 6, 320 x 180 (the pole about 4 pixels wide): on the pole the estimate
-    lies within a factor 2 of its width (the cap is 0.5), on the wall away from the pole it is the cap exactly."""
+    lies within a factor 1.5 of its width (measured 0.134; the cap is 0.5), on the wall away from the pole it is the
+    cap exactly."""
     cap, hit = synthetic_capture("pole", 320, 180, 60.0, "reversed")
     res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
     z, t = _thickness(res)
@@ -36,9 +37,9 @@ def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
     inner = (ys > 10) & (ys < 170)
     pole = (hit.object == 1) & inner
     assert pole.sum() > 300
-    assert 0.06 <= np.median(t[pole]) <= 0.24 and t[pole].max() < 0.5, (np.median(t[pole]), t[pole].max())
-    # the pole's edge pixels say the same within a factor 2: no rim of thinner or thicker taps
-    assert np.percentile(t[pole], 5) >= 0.04 and np.percentile(t[pole], 95) <= 0.3
+    assert 0.08 <= np.median(t[pole]) <= 0.18 and t[pole].max() < 0.5, (np.median(t[pole]), t[pole].max())
+    # the pole's edge pixels say the same: no rim of thinner or thicker taps
+    assert np.percentile(t[pole], 5) >= 0.06 and np.percentile(t[pole], 95) <= 0.2
     wall = (hit.object == 0) & inner & (np.abs(xs - 160) > 12)
     np.testing.assert_allclose(t[wall], _cap(z[wall]), rtol=1e-5)
 
