@@ -50,7 +50,10 @@ def capture_thumbnail(capture: Path, out: Path, gap: int = 4) -> None:
 if __name__ == "__main__":
     args = sys.argv[1:]
     columns = 3
-    if len(args) >= 2 and args[0] == "--columns" and args[1].isdigit() and int(args[1]) > 0:
+    if args and args[0] == "--columns":
+        if len(args) < 2 or not args[1].isdigit() or int(args[1]) < 1:
+            found = args[1] if len(args) > 1 else "none"
+            sys.exit(f"harness.preview: --columns needs a positive whole number, found {found}")
         columns, args = int(args[1]), args[2:]
     if len(args) == 3 and args[0] == "--capture":
         capture_thumbnail(Path(args[1]), Path(args[2]))

@@ -482,7 +482,7 @@ float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT)
 #endif
 
 #include "SSILVB/Slices.fxh"
-#include "SSILVB/Thickness.fxh"
+#include "SSILVB/Thickness.fxh" // the DepthThickness pass's estimate (SSILVB/Bitmask.fxh includes it too)
 
 // View-space position at integer pixel `p`; z = 0 outside the screen (SSILVB_SideError reads that as "no tap").
 float3 SSILVB_PositionAt(int2 p, float2 tanHalfFov)
@@ -516,7 +516,7 @@ float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 float2 PS_DepthThickness(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     float z = SSILVB_FetchViewZ(uv, 0.0);
-    float cap = max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);
+    float cap = SSILVB_GrowingThickness(SSILVB_Thickness, z);
     if (SSILVB_IsSky(z, SSILVB_NearPlane))
         return float2(z, cap);
     float2 tanHalfFov = SSILVB_CameraTanHalfFov();
@@ -801,7 +801,7 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     if (SSILVB_DebugView == 13)
     {
 #if _SSILVB_THICKNESS_PASS
-        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);
+        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / SSILVB_GrowingThickness(SSILVB_Thickness, z);
         return float4(thick.xxx, 1.0);
 #else
         return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with _SSILVB_THICKNESS_MODEL 2

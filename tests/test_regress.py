@@ -36,8 +36,7 @@ def test_bundled_captures_match_their_goldens(tmp_path):
 
 
 def test_a_one_line_change_regresses(tmp_path):
-    fx = perturbed(tmp_path, "SSILVB.fx", "float cap = max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);",
-                   "float cap = max(SSILVB_Thickness, 0.12 * z);")  # every sample's thickness (Thickness.fxh)
+    fx = perturbed(tmp_path, "SSILVB/Thickness.fxh", "_SSILVB_THICKNESS_GROWTH * z", "0.12 * z")  # every thickness
     rows = regress.regress(CAPS, fx, progress=lambda s: None)
     assert any(not r.ok and r.texture == "SSILVB_SlicesTex" for r in rows)
     assert main(["regress", "--effect", str(fx)]) == 1
@@ -78,8 +77,7 @@ def test_the_plan_follows_the_goldens():
 
 
 def test_update_refuses_an_effect_from_outside_the_repository(tmp_path, capsys):
-    fx = perturbed(tmp_path, "SSILVB.fx", "float cap = max(SSILVB_Thickness, _SSILVB_THICKNESS_GROWTH * z);",
-                   "float cap = max(SSILVB_Thickness, 0.12 * z);")  # every sample's thickness (Thickness.fxh)
+    fx = perturbed(tmp_path, "SSILVB/Thickness.fxh", "_SSILVB_THICKNESS_GROWTH * z", "0.12 * z")  # every thickness
     goldens = tmp_path / "goldens"
     args = ["regress", str(REPO / "captures" / "groove"), "--effect", str(fx), "--goldens", str(goldens), "--update"]
     assert main(args) == 2

@@ -18,6 +18,7 @@
 #include "Settings.fxh"
 #include "Host.fxh"
 #include "Sampling.fxh"
+#include "Thickness.fxh"
 
 // Light beyond the AO radius has a mask of its own (_SSILVB_FAR_HORIZON), where there is indirect light.
 #define _SSILVB_LIGHT_MASK (_SSILVB_FAR_HORIZON && SSILVB_FEATURES >= 2)
@@ -199,8 +200,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 #elif _SSILVB_THICKNESS_MODEL == 2
     float thickness = smp.thickness; // its surface's extent across the screen, capped as below (SSILVB/Thickness.fxh)
 #else
-    // Grows with distance, from the Thickness setting up (GT-VBGI's idea): far objects are big objects.
-    float thickness = max(prm.thickness, _SSILVB_THICKNESS_GROWTH * smp.position.z);
+    float thickness = SSILVB_GrowingThickness(prm.thickness, smp.position.z);
 #endif
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299

@@ -91,7 +91,6 @@
 #else
   #define _SSILVB_THICKNESS_PASS 0
 #endif
-// With _SSILVB_THICKNESS_MODEL 1 and 2: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
 // The depth difference that joins consecutive samples (the connection test), per unit of the thickness: 1 the same
 // (default) | e.g. 0.5 with _SSILVB_THICKNESS_GROWTH 0.2 (`<q>-thickness-0.2-join`): wide surfaces' back faces twice
 // as deep, the joins as before (a thin object in front of a wide wall would otherwise join it; README, "Thickness
@@ -99,6 +98,7 @@
 #ifndef _SSILVB_THICKNESS_JOIN
   #define _SSILVB_THICKNESS_JOIN 1.0
 #endif
+// With _SSILVB_THICKNESS_MODEL 1 and 2: thickness per unit of depth (0.1: an object 5 m away is taken as 0.5 m thick).
 #ifndef _SSILVB_THICKNESS_GROWTH
   #define _SSILVB_THICKNESS_GROWTH 0.1
 #endif

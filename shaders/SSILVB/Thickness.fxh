@@ -8,10 +8,10 @@
 // Along 4 lines through the pixel (the axes and the diagonals), each side is walked out in steps growing by half
 // until depth falls away behind the surface (by more than the Thickness setting and more than a slope of
 // SSILVB_THICKNESS_FALL_SLOPE: one surface at grazing angles, a thin object against a wall behind it); the line's
-// width is the view-space distance between its last taps on the surface (half of each last step added to it, as
-// the surface's edge lies between, overshot: a 0.12 pole measured 0.19, and columns' AO rose with quality at
-// 320 x 180). A line that finds no fall before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short in every
-// direction but along the object; a line along a convex object's rim is short too, but the line across the rim is
+// width is the view-space distance between its last taps on the surface (adding half of each last step, where the
+// edge lies, overshot: a 0.12 pole measured 0.19, and columns' AO rose with quality at 320 x 180). A line that
+// finds no fall before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short
+// in every direction but along the object; a line along a convex object's rim is short too, but the line across the rim is
 // not: so each pair of perpendicular lines says its longer width, and the pixel takes the lower of the two pairs.
 // What it cannot see: a board seen edge-on (shelves, a table top at eye level) shows only its edge, and is taken
 // as thin as that edge (README, "Thickness from the surface's extent").
@@ -20,7 +20,15 @@
 #ifndef _SSILVB_THICKNESS_FXH
 #define _SSILVB_THICKNESS_FXH
 
+#include "Settings.fxh"
 #include "Depth.fxh"
+
+// The growing model (_SSILVB_THICKNESS_MODEL 1) and model 2's cap: from the Thickness setting up, growing with
+// distance (GT-VBGI's idea: far objects are big objects).
+float SSILVB_GrowingThickness(float thickness, float z)
+{
+    return max(thickness, _SSILVB_THICKNESS_GROWTH * z);
+}
 
 // A tap is off the surface where depth grows by more than this many times the lateral step (8: about 83 degrees
 // from facing the camera; grazing floors and table tops stay one surface, a pole in front of a wall does not).
