@@ -158,6 +158,10 @@ def _configs_list() -> list[Config]:
                       doc="dense with far samples reading the box-filtered depth mips"))
     out.append(Config("dense-mips-1", defines={"SSILVB_DEPTH_MIPS": "1"}, uniforms=dense,
                       doc="dense with full-resolution depth for every sample"))
+    for cover in ("0.05", "0.25"):
+        out.append(Config(f"dense-cover-{cover}", defines={"_SSILVB_SECTOR_COVER": cover}, uniforms=dense,
+                          doc=f"dense with a sector taken when {cover} of it is covered (at 32 steps the default "
+                              "takes it at a half; the presets' 12 steps or fewer at a twentieth)"))
     out.append(Config("off", uniforms={"SSILVB_AOStrength": "0", "SSILVB_IndirectStrength": "0"},
                       doc="the presented frame untouched (Medium at zero strength): the baseline for final-frame "
                           "errors; its AO and indirect columns are Medium's, computed but not applied"))

@@ -109,15 +109,40 @@ float SSILVB_SectorCoordView(SSILVB_Visibility v, SSILVB_Slice s, float x)
     return saturate(v.sideA + v.sideB * (x * x) - s.kSin * SSILVB_ViewAngleTerm(x));
 }
 
-// Bits of the sectors that [u0, u1] covers by at least _SSILVB_SECTOR_COVER of each: the first sector is the
-// one 32 u0 + cover falls in, the last the one before 32 u1 + 1 - cover (cover 0.5 rounds both ends). Start
-// and count follow Blender's correction of the paper's Algorithm 1 (eevee_horizon_scan_lib.glsl), and a full
-// mask never shifts by 32 (undefined in HLSL and GLSL). (Floor, "covers all", gave 0.0351 against round's
-// 0.0298 at commit 2c84ce5.)
-uint SSILVB_SectorMask(float u0, float u1)
+// The share of a sector that an occluded range must cover to take it (SSILVB_SectorMask), by the steps per side
+// within the AO radius. The margin below a half makes up for the parts of occluders that fall between samples,
+// and takes sectors they do not cover where none falls between them: its best value grows with the steps. A
+// twentieth up to Ultra's 12 steps (measured best there), rising linearly to a half, the talk's rounding, at 32
+// (the bench's `dense`, measured best there; a twentieth made AO darker at 32 steps than at 12 around thin
+// objects; README, "Sector rounding"). A table, read with a uniform index: a scalar load, where the arithmetic on
+// the step count would hold two vector registers through the march (or cost an instruction per sample for
+// 1 - cover). _SSILVB_SECTOR_COVER, where defined, is the share at every step count instead.
+static const float2 SSILVB_COVER_BY_STEPS[21] = { // 12 steps (and fewer) to 32 (and more): cover, 1 - cover
+    float2(0.05, 0.95), float2(0.0725, 0.9275), float2(0.095, 0.905), float2(0.1175, 0.8825),
+    float2(0.14, 0.86), float2(0.1625, 0.8375), float2(0.185, 0.815), float2(0.2075, 0.7925),
+    float2(0.23, 0.77), float2(0.2525, 0.7475), float2(0.275, 0.725), float2(0.2975, 0.7025),
+    float2(0.32, 0.68), float2(0.3425, 0.6575), float2(0.365, 0.635), float2(0.3875, 0.6125),
+    float2(0.41, 0.59), float2(0.4325, 0.5675), float2(0.455, 0.545), float2(0.4775, 0.5225),
+    float2(0.5, 0.5) };
+
+float2 SSILVB_SectorCover(int steps)
 {
-    // u0, u1 in [0, 1], cover in (0, 0.5]: both in [0, 32], and truncation rounds with no float instruction
-    uint a = uint(u0 * 32.0 + _SSILVB_SECTOR_COVER), b = uint(u1 * 32.0 + (1.0 - _SSILVB_SECTOR_COVER));
+#ifdef _SSILVB_SECTOR_COVER
+    return float2(_SSILVB_SECTOR_COVER, 1.0 - _SSILVB_SECTOR_COVER);
+#else
+    return SSILVB_COVER_BY_STEPS[clamp(steps - 12, 0, 20)];
+#endif
+}
+
+// Bits of the sectors that [u0, u1] covers by at least cover.x of each (cover.y = 1 - cover.x): the first sector
+// is the one 32 u0 + cover.x falls in, the last the one before 32 u1 + cover.y (cover 0.5 rounds both ends).
+// Start and count follow Blender's correction of the paper's Algorithm 1 (eevee_horizon_scan_lib.glsl), and a
+// full mask never shifts by 32 (undefined in HLSL and GLSL). (Floor, "covers all", gave 0.0351 against round's
+// 0.0298 at commit 2c84ce5.)
+uint SSILVB_SectorMask(float u0, float u1, float2 cover)
+{
+    // u0, u1 in [0, 1], cover.x in (0, 0.5]: both in [0, 32], and truncation rounds with no float instruction
+    uint a = uint(u0 * 32.0 + cover.x), b = uint(u1 * 32.0 + cover.y);
     if (b <= a)
         return 0u;
     // count in [1, 32]: 2 << (count - 1) wraps to 0 at 32, so the full mask needs no test of its own
@@ -230,7 +255,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float joined = connected ? v.prevU : uF;
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
-    uint bits = SSILVB_SectorMask(lo, hi);
+    uint bits = SSILVB_SectorMask(lo, hi, prm.cover);
 #if _SSILVB_LIGHT_MASK
     // Beyond the AO radius a sample lights every sector from its front face down to the side's edge, not only
     // its bitmask's. Below a far sample its bitmask leaves open directions that look behind it, at surfaces the
@@ -244,7 +269,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // shift, where x = 32 must give no bits (a shift by 32 is undefined). On RDNA2 9 VALU per sample and the
     // mask's register (88 VGPRs against 80, 10 waves per SIMD against 12, until the light was summed per sample:
     // SSILVB_Gather).
-    uint x = uint(uF * 32.0 + (smp.side > 0.0 ? _SSILVB_SECTOR_COVER : 1.0 - _SSILVB_SECTOR_COVER));
+    uint x = uint(uF * 32.0 + (smp.side > 0.0 ? prm.cover.x : prm.cover.y));
     uint above = x < 32u ? 0xFFFFFFFFu << x : 0u;
     uint lit = smp.near ? bits : (smp.side > 0.0 ? above : ~above);
 #else
@@ -261,7 +286,8 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 // The directions from the front face of `smp`, the sample at the screen's edge, to direction D of the slice plane
 // (along V and ortho), which its surface's continuation beyond the screen occludes (SSILVB_EdgePlane): occluded
 // for directional ambient and lit, not for AO. Returns the newly lit share (the weight of the sample's radiance).
-float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, float2 D)
+float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
+                              float2 D)
 {
     // D above the tangent plane: D . (cos n, sin n) > 0, by the side's factors (kCos = -side sideB), which are held
     if (D.x * (-smp.side * v.sideB) + D.y * s.kSin <= 0.0)
@@ -269,7 +295,7 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
     // D's cosine from V; a D on the other side of V is cut at V
     float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
     float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side), uD = SSILVB_SectorCoordView(v, s, x);
-    uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD));
+    uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD), prm.cover);
     uint newBits = SSILVB_NewlyLit(v, bits);
     v.mask |= bits;
     return float(SSILVB_CountBits(newBits)) / 32.0;

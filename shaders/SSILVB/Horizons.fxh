@@ -68,7 +68,8 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 // The continuation beyond the screen of the surface at its edge (SSILVB_EdgePlane) raises the side's horizon to
 // direction D of the slice plane (along V and ortho; cut at V), lighting the arc it adds, as a sample would (AO keeps
 // its own horizons). A D below the tangent plane lies beyond the hemisphere's edge, where no horizon rises.
-float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, float2 D)
+float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
+                              float2 D)
 {
     float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
     float tD = smp.side * SSILVB_FastAcos(x);

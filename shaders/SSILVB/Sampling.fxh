@@ -46,6 +46,8 @@ struct SSILVB_Params
     float continuity;   // depth change per unit of lateral distance that still joins two samples
     float continuityPx; // continuity / focalPx (set by SSILVB_IntegrateSlices)
     float power;        // step distribution exponent
+    float2 cover;       // the share of a sector that takes it, and 1 - it (SSILVB_SectorCover; set by
+                        // SSILVB_IntegrateSlices)
     float focalPx;      // pixels per unit of x / z at depth 1: 0.5 * height / tan(fovY / 2)
     float2 pixelSize;   // uv size of one full-resolution pixel
     float2 tanHalfFov;

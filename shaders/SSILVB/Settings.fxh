@@ -62,14 +62,13 @@
 #ifndef _SSILVB_TECHNIQUE
   #define _SSILVB_TECHNIQUE SSILVB
 #endif
-// The share of a sector that an occluded range must cover to take the sector, in (0, 0.5]. 0.05 (default):
-// nearly the paper's ceil, "touches the sector" (Algorithm 1; the authors' SSRT3), with a margin so that a range
-// ending on a sector's boundary (the half circle's edges, where samples below the tangent plane sit) takes no
-// more | 0.5: rounded, "covers half" (the talk's most consistent choice; the default before). Over the 26
-// captures at Medium, AO MAE 0.0281 (0.5) against 0.0258 (0.05), lower on 24; README, "Sector rounding".
-#ifndef _SSILVB_SECTOR_COVER
-  #define _SSILVB_SECTOR_COVER 0.05
-#endif
+// The share of a sector that an occluded range must cover to take the sector, in (0, 0.5], at every step
+// count. Undefined (default): by the steps per side (SSILVB_SectorCover): 0.05 up to Ultra's 12 steps, nearly
+// the paper's ceil, "touches the sector" (Algorithm 1; the authors' SSRT3), with a margin so that a range ending
+// on a sector's boundary (the half circle's edges, where samples below the tangent plane sit) takes no more;
+// towards 0.5 above that | 0.5: rounded, "covers half" (the talk's most consistent choice; `<q>-round`). Over the
+// 26 captures at Medium, AO MAE 0.0281 (0.5) against 0.0258 (0.05), lower on 24; README, "Sector rounding".
+// _SSILVB_SECTOR_COVER
 // Connected samples (SSILVB_VisibilityAdd): a sample farther than the one before it joins at SSILVB_Continuity
 // times this factor, a nearer one at SSILVB_Continuity. 1 (default): the same slope both ways, and no instruction
 // | e.g. 0.5 (`<q>-continuity-asym`, with continuity 4): thin objects in front of a wall are joined to it mostly by

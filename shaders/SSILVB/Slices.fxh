@@ -202,7 +202,7 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
     float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
     // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
     float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
-    float light = SSILVB_VisibilityBeyond(vis, s, smp, D);
+    float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D);
     gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
 }
 #endif
@@ -346,6 +346,9 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         prm.farSteps = 0;
     }
     prm.continuityPx = prm.continuity / prm.focalPx;
+#if _SSILVB_VISIBILITY == 0
+    prm.cover = SSILVB_SectorCover(prm.steps);
+#endif
     prm.radius2 = prm.radius * prm.radius; // once, not per sample: the compiler does not hoist them
     prm.giRadius2 = prm.giRadius * prm.giRadius;
     float radiusPx = prm.radius * prm.focalPx / P.z;

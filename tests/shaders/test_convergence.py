@@ -1,23 +1,27 @@
 """AO that converges: on every bundled test-size capture, AO error against the path-traced reference does not
-rise from one quality preset to the next (ties within 0.001), so that more samples never make the picture
-worse. pole and columns, thin objects in front of a wall, broke it until each sample's thickness came from its
-surface's extent across the screen (README, "Thickness from the surface's extent")."""
+rise from one quality preset to the next, nor from Ultra to the bench's `dense` (16 slices x 32 steps; ties
+within 0.001), so that more samples never make the picture worse. pole and columns, thin objects in front of a
+wall, broke it until each sample's thickness came from its surface's extent across the screen (README,
+"Thickness from the surface's extent"), and columns rose from Ultra to dense until the share of a sector that
+takes it grew with the steps (SSILVB_SectorCover; README, "Sector rounding")."""
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
+from harness.bench.configs import builtin
 from harness.capture import find_captures, load_capture
 from harness.metrics import ao_errors
 from harness.run import REPO, run_effect
 
-QUALITIES = ["0", "1", "2", "3"]  # low, medium, high, ultra
+QUALITIES = ["low", "medium", "high", "ultra", "dense"]  # the bench's configurations, in order
 TIE = 0.001
 
 
 def _ao_errors(cap, gpu) -> list[float]:
     out = []
     for q in QUALITIES:
-        res = run_effect(cap, uniforms={"SSILVB_Quality": q}, device=gpu, repeat=1, warmup=0)
+        res = run_effect(cap, uniforms=builtin()[q].uniforms, device=gpu, repeat=1, warmup=0)
         out.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
     return out
 
@@ -28,7 +32,7 @@ def test_ao_error_does_not_rise_with_quality(folder, gpu):
     cap = load_capture(folder)
     err = _ao_errors(cap, gpu)
     rises = [i for i in range(len(err) - 1) if err[i + 1] > err[i] + TIE]
-    assert not rises, f"{cap.name}: AO MAE low..ultra {[round(e, 4) for e in err]}"
+    assert not rises, f"{cap.name}: AO MAE low..dense {[round(e, 4) for e in err]}"
 
 
 def test_continuity_taken_apart_by_direction(gpu):
@@ -49,3 +53,23 @@ def test_continuity_taken_apart_by_direction(gpu):
     pole_default, pole_asym = ao("pole"), ao("pole", *asym)
     pole_4 = ao("pole", uniforms={"SSILVB_Continuity": "4"})
     assert pole_asym < 0.6 * pole_4 and pole_asym < pole_default + 0.0005, (pole_default, pole_asym, pole_4)
+
+
+def test_sector_cover_grows_with_the_steps(gpu):
+    """The share of a sector that takes it (SSILVB_SectorCover): a twentieth up to Ultra's 12 steps per side, so
+    the presets are what the fixed 0.05 gives; rising linearly to 0.5 at 32 (0.275 at 22), which at 32 steps takes
+    fewer sectors than 0.05 would (AO brighter on the thin columns, closer to the reference)."""
+    cap = load_capture(REPO / "captures" / "columns")
+
+    def ao(steps, cover=None):
+        uniforms = {"SSILVB_Quality": "4", "SSILVB_CustomSlices": "4", "SSILVB_CustomSteps": str(steps),
+                    "SSILVB_CustomFarSteps": "4"}
+        defines = {"_SSILVB_SECTOR_COVER": cover} if cover else None
+        return run_effect(cap, defines=defines, uniforms=uniforms, device=gpu, repeat=1, warmup=0).result("ao")
+
+    assert np.array_equal(ao(12), ao(12, "0.05"))
+    dense, fixed = ao(32), ao(32, "0.05")
+    assert np.array_equal(dense, ao(32, "0.5")) and np.array_equal(ao(22), ao(22, "0.275"))
+    ref = cap.references["ao"]
+    err = ao_errors(dense, ref)["ao_mae"], ao_errors(fixed, ref)["ao_mae"]
+    assert dense.mean() > fixed.mean() + 0.002 and err[0] < err[1] - 0.002, err
