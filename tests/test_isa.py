@@ -80,11 +80,13 @@ def test_an_unknown_family_is_refused():
 # 158 / 112; the steps' power law with the division by the step count taken into the span once per pixel (a
 # register and an instruction fewer per sample), 184 / 151 and 197 / 158, AO 148 / 108 and 157 / 111; each sample's
 # thickness read with its depth (_SSILVB_THICKNESS_MODEL 2), in place of max(Thickness, 0.1 z), 182 / 151 and
-# 195 / 158, AO 146 / 108 = 1.35 and 155 / 111 = 1.40.
+# 195 / 158, AO 146 / 108 = 1.35 and 155 / 111 = 1.40; the sector mask's empty range taken by the full mask's select
+# and no guard before the back face's rsqrt (both bit-identical), 180 / 151 = 1.19 and 193 / 158 = 1.22, AO 144 / 108
+# = 1.33 and 153 / 111 = 1.38.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.36, ("medium", "hbil-medium"): 1.22},
-          "vega10": {("ao-medium", "gtao-medium"): 1.41, ("medium", "hbil-medium"): 1.24}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 147, "medium": 183}, "vega10": {"ao-medium": 156, "medium": 196}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.34, ("medium", "hbil-medium"): 1.20},
+          "vega10": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.23}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 145, "medium": 181}, "vega10": {"ao-medium": 154, "medium": 194}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V

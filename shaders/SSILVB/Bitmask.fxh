@@ -136,18 +136,19 @@ float2 SSILVB_SectorCover(int steps)
 
 // Bits of the sectors that [u0, u1] covers by at least cover.x of each (cover.y = 1 - cover.x): the first sector
 // is the one 32 u0 + cover.x falls in, the last the one before 32 u1 + cover.y (cover 0.5 rounds both ends).
-// Start and count follow Blender's correction of the paper's Algorithm 1 (eevee_horizon_scan_lib.glsl), and a
-// full mask never shifts by 32 (undefined in HLSL and GLSL). (Floor, "covers all", gave 0.0351 against round's
-// 0.0298 at commit 2c84ce5.)
+// Start and count follow Blender's correction of the paper's Algorithm 1 (eevee_horizon_scan_lib.glsl). (Floor,
+// "covers all", gave 0.0351 against round's 0.0298 at commit 2c84ce5.)
 uint SSILVB_SectorMask(float u0, float u1, float2 cover)
 {
-    // u0, u1 in [0, 1], cover.x in (0, 0.5]: both in [0, 32], and truncation rounds with no float instruction
+    // u0 <= u1 in [0, 1] and cover.x in (0, 0.5], so 0 <= a <= b <= 32, and truncation rounds with no float
+    // instruction
     uint a = uint(u0 * 32.0 + cover.x), b = uint(u1 * 32.0 + cover.y);
-    if (b <= a)
-        return 0u;
-    // count in [1, 32]: 2 << (count - 1) wraps to 0 at 32, so the full mask needs no test of its own
+    // count in [0, 32]: (1 << count) - 1 below 32 (no bits at 0), the full mask at 32 by the select (a shift by 32
+    // is undefined in HLSL and GLSL, and its value is discarded). a = 32 comes only with count 0, whose 0 shifted
+    // is 0 on every host (D3D and Mesa take the shift modulo 32, NVIDIA's PTX clamps it). A VALU instruction fewer
+    // per sample than testing b <= a first.
     uint count = b - a;
-    return ((2u << (count - 1u)) - 1u) << a;
+    return count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u) << a;
 }
 
 // ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
@@ -230,12 +231,14 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
+    // b2 needs no guard before its rsqrt: the back face lies on the sample's screen ray, a texel or more off the
+    // pixel's, so b2 is at least (z / focalPx)^2, far above what rounding takes away (1 VALU per sample).
     float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
     // The front face by its elevation, the back face by its angle from V (dot(back - P, V) = dV - thickness), or
     // the edge where it lies below the tangent plane (V lies in the slice: dot(V, N) / projLen = cos n). That
     // test on the elevation, not on the angle, keeps a back face just under an open plane at the edge.
     float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side); // c in (0, 1] here
-    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(max(b2, 1e-20)));
+    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(b2));
     uB = smp.dN < thickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
     // Connected samples. Screen-space surfaces are continuous between samples of one object: occlude the
     // angles between them too, where a sample alone would leave the gap unlit. One object: closer in depth
