@@ -68,7 +68,7 @@
 // on a sector's boundary (the half circle's edges, where samples below the tangent plane sit) takes no more;
 // towards 0.5 above that | 0.5: rounded, "covers half" (the talk's most consistent choice; `<q>-round`). Over the
 // 26 captures at Medium, AO MAE 0.0281 (0.5) against 0.0258 (0.05), lower on 24; README, "Sector rounding".
-// _SSILVB_SECTOR_COVER
+// (_SSILVB_SECTOR_COVER is not defined here: SSILVB/Bitmask.fxh tests whether the includer did.)
 // Connected samples (SSILVB_VisibilityAdd): a sample farther than the one before it joins at SSILVB_Continuity
 // times this factor, a nearer one at SSILVB_Continuity. 1 (default): the same slope both ways, and no instruction
 // | e.g. 0.5 (`<q>-continuity-asym`, with continuity 4): thin objects in front of a wall are joined to it mostly by

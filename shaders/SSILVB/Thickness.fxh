@@ -11,8 +11,9 @@
 // width is the view-space distance between its last taps on the surface (adding half of each last step, where the
 // edge lies, overshot: a 0.12 pole measured 0.19, and columns' AO rose with quality at 320 x 180). A line that
 // finds no fall before the cap's extent (or leaves the screen) says nothing. A line across a thin object is short
-// in every direction but along the object; a line along a convex object's rim is short too, but the line across the rim is
-// not: so each pair of perpendicular lines says its longer width, and the pixel takes the lower of the two pairs.
+// in every direction but along the object; a line along a convex object's rim is short too, but the line across
+// the rim is not: so each pair of perpendicular lines says its longer width, and the pixel takes the lower of the
+// two pairs.
 // What it cannot see: a board seen edge-on (shelves, a table top at eye level) shows only its edge, and is taken
 // as thin as that edge (README, "Thickness from the surface's extent").
 //
