@@ -61,13 +61,12 @@ float SSILVB_SideEdge(float side)
     return side > 0.0 ? 1.0 : 0.0;
 }
 
-// h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1] (SSILVB_SectorCoord). As sqrt(1 - c) times a cubic fitted
-// to it (least squares, reweighted towards the largest errors): |error| < 1.3e-4, which moves a sector
-// coordinate by at most 6e-5, 0.002 of a sector.
-float SSILVB_AngleTerm(float c)
+// h(c) = acos(c) + c sqrt(1 - c^2) for c in [0, 1] (SSILVB_SectorCoord) is sqrt(1 - c) times this cubic, fitted
+// to it (least squares, reweighted towards the largest errors): |error| < 1.3e-4, which moves a sector coordinate
+// by at most 6e-5, 0.002 of a sector. At c = 0 it is h(0) itself.
+float SSILVB_AngleTermCubic(float c)
 {
-    float p = ((-0.08538528 * c + 0.55121409) * c + 0.79087413) * c + 1.57067376;
-    return p * sqrt(1.0 - c);
+    return ((-0.08538528 * c + 0.55121409) * c + 0.79087413) * c + 1.57067376;
 }
 
 // Sector coordinate in [0, 1] (0 at the -ortho edge of the half circle, 1 at the +ortho edge) of a direction
@@ -83,10 +82,13 @@ float SSILVB_AngleTerm(float c)
 // 0.45 too far along: AO MAE 0.0258 against 0.0242 now over the 26 test-size captures at Medium.)
 float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c, float cosV, float side)
 {
-    float h = SSILVB_AngleTerm(c);
-    h = min(c, cosV) > s.cosN ? -h : h;
+    // The sign on the square root's factor, not on h, so that the product and h(0) fold into one fma (a VALU
+    // instruction fewer per sample; the one rounding is the more exact)
+    float root = sqrt(1.0 - c);
+    root = min(c, cosV) > s.cosN ? -root : root;
     // e from the side, which is uniform (no register), and h(0) a constant
-    return saturate(SSILVB_SideEdge(side) + v.sideB * (c * c) + s.kSin * (h - SSILVB_AngleTerm(0.0)));
+    return saturate(SSILVB_SideEdge(side) + v.sideB * (c * c) +
+                    s.kSin * (SSILVB_AngleTermCubic(c) * root - SSILVB_AngleTermCubic(0.0)));
 }
 
 // O(x) = asin(x) + x sqrt(1 - x^2) for x in [-1, 1] (SSILVB_SectorCoordView): odd and C1 (O' = 2 sqrt(1 - x^2)),
@@ -179,11 +181,10 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 // cost 3 registers more, and a wave per SIMD on RDNA2).
 void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side)
 {
-    if (side < 0.0)
-    {
-        v.sideA = 1.0 - v.sideA;
-        v.sideB = -v.sideB;
-    }
+    // side is uniform: +1 keeps the factors, -1 mirrors them (a to 1 - a, b to -b), by arithmetic on it rather
+    // than a select per factor (2 VALU per side where 4 were)
+    v.sideA = side * v.sideA + (side > 0.0 ? 0.0 : 1.0);
+    v.sideB *= side;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
 }
 
