@@ -92,12 +92,15 @@ float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c, float cos
 }
 
 // O(x) = asin(x) + x sqrt(1 - x^2) for x in [-1, 1] (SSILVB_SectorCoordView): odd and C1 (O' = 2 sqrt(1 - x^2)),
-// so an odd polynomial fits it with no square root: x P(x^2), P a cubic fitted by reweighted least squares,
-// |error| < 1.1e-3 (equiripple), which moves a sector coordinate by at most 3.4e-4, 0.011 of a sector.
+// so an odd polynomial fits it with no square root: x P(x^2), P a quadratic fitted by reweighted least squares,
+// |error| < 2.8e-3 (equiripple), which moves a back face's sector coordinate by at most 8.4e-4, 0.027 of a sector.
+// (A cubic, |error| < 1.1e-3, cost a VALU instruction more per sample for AO errors within 0.13 % of these on the
+// 26 test-size captures at Medium, indirect light's within 0.4 %; the same quadratic for h, front faces, moved
+// indirect light by up to 4 %.)
 float SSILVB_ViewAngleTerm(float x)
 {
     float x2 = x * x;
-    return x * (((-0.18062776 * x2 + 0.16011575) * x2 - 0.4158919) * x2 + 2.008258);
+    return x * ((-0.17207453 * x2 - 0.23811157) * x2 + 1.98370658);
 }
 
 // The same coordinate by x = cos t = dot(w, V): cos 2t = 2x^2 - 1 and sin 2t = side 2x sqrt(1 - x^2) expand the
