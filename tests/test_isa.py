@@ -82,11 +82,12 @@ def test_an_unknown_family_is_refused():
 # thickness read with its depth (_SSILVB_THICKNESS_MODEL 2), in place of max(Thickness, 0.1 z), 182 / 151 and
 # 195 / 158, AO 146 / 108 = 1.35 and 155 / 111 = 1.40; the sector mask's empty range taken by the full mask's select
 # and no guard before the back face's rsqrt (both bit-identical), 180 / 151 = 1.19 and 193 / 158 = 1.22, AO 144 / 108
-# = 1.33 and 153 / 111 = 1.38.
+# = 1.33 and 153 / 111 = 1.38; h's sign on its square-root factor (an fma with h(0)) and the back face's O as a
+# quadratic in x^2, 178 / 151 = 1.18 and 191 / 158 = 1.21, AO 142 / 108 = 1.31 and 151 / 111 = 1.36.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.34, ("medium", "hbil-medium"): 1.20},
-          "vega10": {("ao-medium", "gtao-medium"): 1.39, ("medium", "hbil-medium"): 1.23}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 145, "medium": 181}, "vega10": {"ao-medium": 154, "medium": 194}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.32, ("medium", "hbil-medium"): 1.19},
+          "vega10": {("ao-medium", "gtao-medium"): 1.37, ("medium", "hbil-medium"): 1.22}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 143, "medium": 179}, "vega10": {"ao-medium": 152, "medium": 192}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
@@ -124,6 +125,23 @@ def test_slice_loop_cost_against_the_baselines(family):
     for name, passes in res["configs"].items():
         for p in passes:
             assert p["spilled_vgprs"] == 0 and p["spilled_sgprs"] == 0, (family, name, p["name"])
+
+
+# The issue's target for the throughput model: SSILVB's AO slice pass at 1080p at most 1.25 x GTAO's on the two
+# boards it names. Measured at the commit that met it: 0.8966 / 0.7184 ms on an RX 6800 XT (navi21's counts) and
+# 11.348 / 9.092 ms on the Steam Deck (vangogh's), both 1.248.
+MODELLED_RATIO = {"rx6800xt": 1.25, "steamdeck": 1.25}
+
+
+@pytest.mark.parametrize("board", sorted(MODELLED_RATIO))
+def test_modelled_ao_slice_pass_against_gtao(board):
+    from harness.bench.modelled import config_jobs, modelled_ms
+    from harness.isa import model
+    b = model.board(board)
+    cfgs = configs.resolve(["ao-medium", "gtao-medium"])
+    res = isa.measure(config_jobs(cfgs, 1920, 1080), b.family)
+    ao, gtao = (modelled_ms(res["configs"][c.name], c, None, {}, b)["slices_ms"] for c in cfgs)
+    assert ao / gtao <= MODELLED_RATIO[board], (board, ao, gtao)
 
 
 def test_isa_command(tmp_path, capsys):
