@@ -532,7 +532,7 @@ def cmd_isa(a) -> int:
             for c in configs:
                 m = modelled_ms(res["configs"][c.name], c, None, {}, b)
                 print(f"modelled on {b.name} at {w}x{h}, every pixel marching every step: {c.name} "
-                      f"{m['ms']:.3f} ms, slice pass {m['slices_ms']:.3f} ms ({m['bound']} bound)")
+                      f"{m['ms']:.3f} ms, slice pass {m['slices_ms']:.4g} ms ({m['bound']} bound)")
         for num, den in ratios:
             passes = [a.pass_name] if a.pass_name else [
                 p["name"] for p in res["configs"][num] if isa.sample_loop(p)

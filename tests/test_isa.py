@@ -129,7 +129,8 @@ def test_slice_loop_cost_against_the_baselines(family):
 
 # The issue's target for the throughput model: SSILVB's AO slice pass at 1080p at most 1.25 x GTAO's on the two
 # boards it names. Measured at the commit that met it: 0.8966 / 0.7184 ms on an RX 6800 XT (navi21's counts) and
-# 11.348 / 9.092 ms on the Steam Deck (vangogh's), both 1.248.
+# 11.35 / 9.092 ms on the Steam Deck (vangogh's), both 1.248 (`ssilvb isa --configs ao-medium gtao-medium --model
+# rx6800xt steamdeck`).
 MODELLED_RATIO = {"rx6800xt": 1.25, "steamdeck": 1.25}
 
 
