@@ -72,6 +72,8 @@ _FAMILIES = [
      "a sector taken when half of it is covered (rounded; the default takes it at a twentieth)"),
     ("ao-<q>-round", ("medium", "ultra"), DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_SECTOR_COVER": "0.5"}, {},
      "AO only, sectors rounded"),
+    ("ao-<q>-radius-clip", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "1"}, {},
+     "AO only, the first sample beyond the radius occluding the surface up to it (an experiment)"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
     ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},

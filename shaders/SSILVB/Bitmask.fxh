@@ -44,6 +44,10 @@ struct SSILVB_Visibility
     float prevU;
     float prevZ;
     float prevDist;
+#if _SSILVB_RADIUS_CLIP
+    float prevD2; // the previous sample's squared distance from the pixel
+    bool prevAbove; // and whether it occluded (above the tangent plane)
+#endif
 };
 
 // The slice CDF. A direction at angle t from the view vector (t > 0 towards ortho) has the cosine-weighted
@@ -179,6 +183,10 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
     v.sideA = 1.0 + s.kCos * (s.sinN * s.sinN) - s.kSin * SSILVB_ViewAngleTerm(s.sinN);
     v.sideB = -s.kCos;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
+#if _SSILVB_RADIUS_CLIP
+    v.prevD2 = 0.0;
+    v.prevAbove = false;
+#endif
     return v;
 }
 
@@ -199,6 +207,9 @@ void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float
 void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
 {
     v.prevU = SSILVB_SideEdge(smp.side);
+#if _SSILVB_RADIUS_CLIP
+    v.prevAbove = false;
+#endif
 }
 
 // After every sample (SSILVB_Gather): the next sample on this side may connect to it, unless it lay outside the
@@ -207,6 +218,19 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
 {
     v.prevZ = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
     v.prevDist = smp.dist * prm.continuityPx;
+#if _SSILVB_RADIUS_CLIP
+    v.prevD2 = smp.d2;
+#endif
+}
+
+// Whether the previous sample on this side lay inside the search sphere and occluded (_SSILVB_RADIUS_CLIP).
+bool SSILVB_VisibilityCrossing(SSILVB_Visibility v)
+{
+#if _SSILVB_RADIUS_CLIP
+    return v.prevZ < SSILVB_NO_SAMPLE_Z && v.prevAbove;
+#else
+    return false;
+#endif
 }
 
 // The sectors of `lit` that no earlier sample lit, now lit: the mask of lit sectors keeps them, or, without it
@@ -263,8 +287,25 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * thickness,
                                                           (dist - v.prevDist) * smp.position.z * slope);
     float joined = connected ? v.prevU : uF;
+#if _SSILVB_RADIUS_CLIP
+    if (smp.crossing)
+    {
+        // Beyond the sphere (_SSILVB_RADIUS_CLIP): only the line from the previous sample towards this one, up to
+        // the sphere: from the previous sample's coordinate part way to this one's, by where the squared distance
+        // reaches the radius's (a far sample adds next to nothing). Where one surface, or where this sample comes
+        // towards the camera (a floor in front of a wall: too steep for the continuity test, and one surface).
+        float lambda = saturate((prm.giRadius2 - v.prevD2) / max(smp.d2 - v.prevD2, 1e-20));
+        bool joins = connected || smp.position.z <= v.prevZ + thickness;
+        uF = joins ? v.prevU + lambda * (uF - v.prevU) : v.prevU;
+        uB = uF;
+        joined = v.prevU;
+    }
+#endif
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
+#if _SSILVB_RADIUS_CLIP
+    v.prevAbove = true;
+#endif
     uint bits = SSILVB_SectorMask(lo, hi, prm.cover);
 #if _SSILVB_LIGHT_MASK
     // Beyond the AO radius a sample lights every sector from its front face down to the side's edge, not only

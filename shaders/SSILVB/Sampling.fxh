@@ -80,6 +80,9 @@ struct SSILVB_Sample
     float dist;         // screen distance from the pixel, pixels
     float side;         // +1 or -1: which side of the slice
     bool near;          // within the AO radius (it occludes for AO, not only for indirect light)
+#if _SSILVB_RADIUS_CLIP
+    bool crossing;      // beyond the search sphere, the previous sample inside it (_SSILVB_RADIUS_CLIP)
+#endif
 #if _SSILVB_THICKNESS_PASS
     float thickness;    // its surface's thickness (_SSILVB_THICKNESS_MODEL 2, SSILVB/Thickness.fxh)
 #endif

@@ -77,6 +77,20 @@
 #ifndef _SSILVB_CONTINUITY_RECEDING
   #define _SSILVB_CONTINUITY_RECEDING 1.0
 #endif
+
+// An experiment, AO alone (SSILVB_FEATURES 0), off by default (README, "Where the radius ends between samples").
+// 1: the first sample beyond the search sphere, after one inside it that occluded, occludes the part of the line
+// between them inside the sphere: from the previous sample's coordinate part way to its own, by where the squared
+// distance reaches the radius's, where the two are one surface or it comes towards the camera. 0: it occludes
+// nothing, and the surface between the last sample inside and the sphere is lost (sparse steps: AO too bright at
+// the foot of walls).
+#ifndef _SSILVB_RADIUS_CLIP
+  #define _SSILVB_RADIUS_CLIP 0
+#endif
+#if _SSILVB_RADIUS_CLIP && SSILVB_FEATURES >= 1
+  #error "_SSILVB_RADIUS_CLIP is an experiment for AO alone (SSILVB_FEATURES 0)"
+#endif
+
 // Thickness of a depth sample: 2 its surface's extent across the screen where that is less than model 1's (default:
 // a DepthThickness pass, SSILVB/Thickness.fxh; thin poles and columns in front of a wall stop darkening it, and AO
 // error no longer rises with quality on any bundled capture at 960 x 540; boards seen edge-on are taken as thin as
