@@ -152,15 +152,15 @@ uint SSILVB_SectorMask(float u0, float u1, float2 cover)
     // u0 <= u1 in [0, 1] and cover.x in (0, 0.5], so 0 <= a <= b <= 32, and truncation rounds with no float
     // instruction
     uint a = uint(u0 * 32.0 + cover.x), b = uint(u1 * 32.0 + cover.y);
-    // count in [0, 32], taken as at most 31, so that (1 << count) - 1 needs no select for the full mask (a shift by
-    // 32 is undefined in HLSL and GLSL). 32 comes only with a = 0 and b = 32, a range over the whole half circle,
-    // which one side's samples span only where the view vector is at the slice's edge (a grazing pixel): there the
-    // last sector stays open. 2 VALU instructions fewer per sample than the select on RDNA2; over the 26 test-size
-    // captures at Medium every error moved by at most 0.08 % (README, "On a GPU compiler, without a GPU"). a = 32
-    // comes only with count 0, whose 0 shifted is 0 on every host (D3D and Mesa take the shift modulo 32, NVIDIA's
-    // PTX clamps it).
-    uint count = min(b - a, 31u);
-    return ((1u << count) - 1u) << a;
+    // count in [0, 32]: (1 << count) - 1 below 32 (no bits at 0), the full mask at 32 by the select (a shift by 32
+    // is undefined in HLSL and GLSL, and its value is discarded). a = 32 comes only with count 0, whose 0 shifted
+    // is 0 on every host (D3D and Mesa take the shift modulo 32, NVIDIA's PTX clamps it). A VALU instruction fewer
+    // per sample than testing b <= a first. (Taking count as at most 31, with no select, 2 VALU fewer on RDNA2, left
+    // the last sector of a range over the whole half circle open, where a far sample's lit sectors down to the edge
+    // take it: indirect light then exceeded what the occlusion lets through, by up to 0.009 in
+    // tests/shaders/test_lighting.py's normalisation test; reverted.)
+    uint count = b - a;
+    return count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u) << a;
 }
 
 // ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
