@@ -3,6 +3,7 @@ deterministic for one Mesa version; the SSILVB checks are ratios against the bas
 call, so a cost regression fails here the way an accuracy regression fails `regress`."""
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
@@ -103,11 +104,21 @@ WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium"), ("medium", "hbil-m
                      "vega10": [("medium", "hbil-medium")]}
 
 
+SLICE_CONFIGS = ["ao-medium", "gtao-medium", "medium", "hbil-medium"]
+
+
+@functools.cache
+def _slice_configs(family):
+    """The slice loop's configurations and their baselines, compiled at 1080p once per family for the tests
+    below."""
+    from harness.bench.modelled import config_jobs
+    cfgs = configs.resolve(SLICE_CONFIGS)
+    return cfgs, isa.measure(config_jobs(cfgs, 1920, 1080), family)
+
+
 @pytest.mark.parametrize("family", ["navi21", "vega10"])
 def test_slice_loop_cost_against_the_baselines(family):
-    names = sorted({n for pair in RATIOS[family] for n in pair})
-    jobs = [_job(c.name, c.effect, c.defines, 1920, 1080) for c in configs.resolve(names)]
-    res = isa.measure(jobs, family)
+    res = _slice_configs(family)[1]
     for (a, b), bound in RATIOS[family].items():
         q = isa.ratio(res, a, b, "Slices")
         assert q["valu_ratio"] <= bound, (family, a, b, q)
@@ -136,12 +147,13 @@ MODELLED_RATIO = {"rx6800xt": 1.25, "steamdeck": 1.25}
 
 @pytest.mark.parametrize("board", sorted(MODELLED_RATIO))
 def test_modelled_ao_slice_pass_against_gtao(board):
-    from harness.bench.modelled import config_jobs, modelled_ms
+    from harness.bench.modelled import modelled_ms
     from harness.isa import model
     b = model.board(board)
-    cfgs = configs.resolve(["ao-medium", "gtao-medium"])
-    res = isa.measure(config_jobs(cfgs, 1920, 1080), b.family)
-    ao, gtao = (modelled_ms(res["configs"][c.name], c, None, {}, b)["slices_ms"] for c in cfgs)
+    cfgs, res = _slice_configs(b.family)
+    by_name = {c.name: c for c in cfgs}
+    ao, gtao = (modelled_ms(res["configs"][n], by_name[n], None, {}, b)["slices_ms"]
+                for n in ("ao-medium", "gtao-medium"))
     assert ao / gtao <= MODELLED_RATIO[board], (board, ao, gtao)
 
 
