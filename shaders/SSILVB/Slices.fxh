@@ -124,8 +124,8 @@ SSILVB_Sample SSILVB_MakeSample(SSILVB_Pixel px, SSILVB_Params prm, float2 suv, 
 }
 
 // One depth sample of slice s: what it occludes, and the light it brings: added to the pixel's sum `gi` with the
-// slice's weight w, and to the slice's own `spec`. Returns whether the slice is now fully occluded.
-bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
+// slice's weight w, and to the slice's own `spec`.
+void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 spec, inout SSILVB_Counts count,
                    SSILVB_Slice s, SSILVB_Pixel px, SSILVB_Params prm, float2 suv, float lod, float dist, float sgn,
                    float w)
 {
@@ -166,11 +166,6 @@ bool SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     }
 #endif
     count.rejected += above && !fresh ? 1.0 : 0.0;
-#if _SSILVB_SKIP_FULLMASK
-    return SSILVB_VisibilityFull(vis); // no later sample can change anything
-#else
-    return false;
-#endif
 }
 
 // The plane beyond the screen's edge where there is light to gather (_SSILVB_EDGE_PLANE) and an image to make.
@@ -264,13 +259,7 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #if _SSILVB_FETCH_ONLY
             SSILVB_FetchOnly(fetched, suv, lod, SSILVB_RadianceLod(dist));
 #else
-            if (SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn, w))
-            {
-                full = true;
-                // (after the edge sample this side's rest is counted off screen already)
-                count.full += float((edge ? 0 : steps - j - 1) + (side == 0 ? steps : 0));
-                break;
-            }
+            SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn, w);
 #endif
 #if _SSILVB_EDGE_PLANE_ON && _SSILVB_EDGE_PLANE >= 2
             edgeUV = suv; // every sample: the side's last one, where the march ends, goes on as the edge's does
@@ -285,6 +274,16 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
                 break; // the last sample of this side (the fetch-only twin's too)
             }
         }
+#if _SSILVB_SKIP_FULLMASK && !_SSILVB_FETCH_ONLY
+        // A full mask ends the slice: no later sample can change anything. Tested once per side, not per sample:
+        // a slice fills within a side so rarely (at most a thousandth of the bench's samples were left) that the
+        // test cost more than it saved (1 VALU per sample on RDNA2).
+        if (SSILVB_VisibilityFull(vis))
+        {
+            full = true;
+            count.full += side == 0 ? float(steps) : 0.0;
+        }
+#endif
 #if _SSILVB_EDGE_PLANE_ON
         if (edgeDist >= 0.0 && !full)
             SSILVB_EdgePlane(vis, gi, s, px, prm, edgeUV, edgeDist, sgn, w);
