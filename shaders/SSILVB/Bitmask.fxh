@@ -96,15 +96,14 @@ float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c, float cos
 }
 
 // O(x) = asin(x) + x sqrt(1 - x^2) for x in [-1, 1] (SSILVB_SectorCoordView): odd and C1 (O' = 2 sqrt(1 - x^2)),
-// so an odd polynomial fits it with no square root: x P(x^2), P a quadratic fitted by reweighted least squares,
-// |error| < 2.8e-3 (equiripple), which moves a back face's sector coordinate by at most 8.4e-4, 0.027 of a sector.
-// (A cubic, |error| < 1.1e-3, cost a VALU instruction more per sample for AO errors within 0.13 % of these on the
-// 26 test-size captures at Medium, indirect light's within 0.4 %; the same quadratic for h, front faces, moved
-// indirect light by up to 4 %.)
+// so an odd polynomial fits it with no square root: x (a + b x^2), fitted by reweighted least squares, |error| <
+// 1.05e-2 (equiripple), which moves a back face's sector coordinate by at most 3.3e-3, a tenth of a sector. (x times
+// a quadratic in x^2, |error| < 2.8e-3, cost a VALU instruction more per sample on RDNA2 for AO errors within 0.2 %
+// of these and indirect light's within 0.6 % on the 26 test-size captures at Medium; a cubic, 1.1e-3, one more
+// again. The same fit for h, front faces, moved indirect light by up to 4 %: their coordinate is the exact one.)
 float SSILVB_ViewAngleTerm(float x)
 {
-    float x2 = x * x;
-    return x * ((-0.17207453 * x2 - 0.23811157) * x2 + 1.98370658);
+    return x * (-0.46376084 * (x * x) + 2.04497971);
 }
 
 // The same coordinate by x = cos t = dot(w, V): cos 2t = 2x^2 - 1 and sin 2t = side 2x sqrt(1 - x^2) expand the
@@ -155,12 +154,20 @@ uint SSILVB_SectorMask(float u0, float u1, float2 cover)
     // count in [0, 32]: (1 << count) - 1 below 32 (no bits at 0), the full mask at 32 by the select (a shift by 32
     // is undefined in HLSL and GLSL, and its value is discarded). a = 32 comes only with count 0, whose 0 shifted
     // is 0 on every host (D3D and Mesa take the shift modulo 32, NVIDIA's PTX clamps it). A VALU instruction fewer
-    // per sample than testing b <= a first. (Taking count as at most 31, with no select, 2 VALU fewer on RDNA2, left
-    // the last sector of a range over the whole half circle open, where a far sample's lit sectors down to the edge
-    // take it: indirect light then exceeded what the occlusion lets through, by up to 0.009 in
-    // tests/shaders/test_lighting.py's normalisation test; reverted.)
+    // per sample than testing b <= a first. The select stays where far samples light down to the edge (the mask
+    // of lit sectors): there a count taken as at most 31 left the last sector of a range over the whole half circle
+    // open to occlusion and lit, and indirect light exceeded what the occlusion lets through, by up to 0.009 in
+    // tests/shaders/test_lighting.py's normalisation test (commit 46aaa01, reverted).
     uint count = b - a;
+#if _SSILVB_LIGHT_MASK
     return count >= 32u ? 0xFFFFFFFFu : ((1u << count) - 1u) << a;
+#else
+    // Where the lit sectors are the occluded ones (no mask of lit sectors), the count taken as at most 31 needs no
+    // select: a range over the whole half circle, which one side's samples span only at a grazing pixel, leaves its
+    // last sector open for occlusion and light alike (2 VALU fewer per sample on RDNA2; AO MAE within 0.06 % on the
+    // 26 test-size captures at Medium).
+    return ((1u << min(count, 31u)) - 1u) << a;
+#endif
 }
 
 // ---- The representation's interface (the same in SSILVB/Horizons.fxh) -----------------------------------------
