@@ -74,6 +74,9 @@ _FAMILIES = [
      "AO only, sectors rounded"),
     ("ao-<q>-radius-clip", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "1"}, {},
      "AO only, the first sample beyond the radius occluding the surface up to it (an experiment)"),
+    ("ao-<q>-radius-clip-mid", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "2"}, {},
+     "AO only, the first sample beyond the radius occluding half the way to it where it comes no further from the "
+     "camera than the thickness (an experiment)"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
     ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},

@@ -45,8 +45,10 @@ struct SSILVB_Visibility
     float prevZ;
     float prevDist;
 #if _SSILVB_RADIUS_CLIP
-    float prevD2; // the previous sample's squared distance from the pixel
-    bool prevAbove; // and whether it occluded (above the tangent plane)
+    bool prevAbove; // whether it occluded (above the tangent plane; at 2, and inside the sphere)
+#endif
+#if _SSILVB_RADIUS_CLIP == 1
+    float prevD2; // its squared distance from the pixel
 #endif
 };
 
@@ -191,8 +193,10 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
     v.sideB = -s.kCos;
     v.prevU = 0.0; v.prevZ = SSILVB_NO_SAMPLE_Z; v.prevDist = 0.0;
 #if _SSILVB_RADIUS_CLIP
-    v.prevD2 = 0.0;
     v.prevAbove = false;
+#endif
+#if _SSILVB_RADIUS_CLIP == 1
+    v.prevD2 = 0.0;
 #endif
     return v;
 }
@@ -225,15 +229,32 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
 {
     v.prevZ = inside ? smp.position.z : SSILVB_NO_SAMPLE_Z;
     v.prevDist = smp.dist * prm.continuityPx;
-#if _SSILVB_RADIUS_CLIP
+#if _SSILVB_RADIUS_CLIP == 1
     v.prevD2 = smp.d2;
 #endif
 }
 
-// Whether the previous sample on this side lay inside the search sphere and occluded (_SSILVB_RADIUS_CLIP).
-bool SSILVB_VisibilityCrossing(SSILVB_Visibility v)
+// How thick a sample is taken to be (the back face's depth behind its front face).
+float SSILVB_SampleThickness(SSILVB_Sample smp, SSILVB_Params prm)
 {
-#if _SSILVB_RADIUS_CLIP
+#if _SSILVB_THICKNESS_MODEL == 0
+    return prm.thickness;
+#elif _SSILVB_THICKNESS_MODEL == 2
+    return smp.thickness; // its surface's extent across the screen, capped (SSILVB/Thickness.fxh)
+#else
+    return SSILVB_GrowingThickness(prm.thickness, smp.position.z);
+#endif
+}
+
+// Whether `smp`, a sample beyond the search sphere, occludes the part of the line from the previous sample inside
+// it (_SSILVB_RADIUS_CLIP): that sample occluded, and, at 2, this one comes no further from the camera than the
+// thickness (a floor in front of a wall, one surface, where the continuity test would not join them; a far
+// object beyond a floor's last sample inside recedes, and is not joined).
+bool SSILVB_VisibilityCrossing(SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
+{
+#if _SSILVB_RADIUS_CLIP >= 2
+    return v.prevAbove && smp.position.z - v.prevZ <= SSILVB_SampleThickness(smp, prm);
+#elif _SSILVB_RADIUS_CLIP
     return v.prevZ < SSILVB_NO_SAMPLE_Z && v.prevAbove;
 #else
     return false;
@@ -259,13 +280,7 @@ uint SSILVB_NewlyLit(inout SSILVB_Visibility v, uint lit)
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
                           SSILVB_Params prm, out float light)
 {
-#if _SSILVB_THICKNESS_MODEL == 0
-    float thickness = prm.thickness;
-#elif _SSILVB_THICKNESS_MODEL == 2
-    float thickness = smp.thickness; // its surface's extent across the screen, capped as below (SSILVB/Thickness.fxh)
-#else
-    float thickness = SSILVB_GrowingThickness(prm.thickness, smp.position.z);
-#endif
+    float thickness = SSILVB_SampleThickness(smp, prm);
     // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
     // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
@@ -294,7 +309,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * thickness,
                                                           (dist - v.prevDist) * smp.position.z * slope);
     float joined = connected ? v.prevU : uF;
-#if _SSILVB_RADIUS_CLIP
+#if _SSILVB_RADIUS_CLIP == 1
     if (smp.crossing)
     {
         // Beyond the sphere (_SSILVB_RADIUS_CLIP): only the line from the previous sample towards this one, up to
@@ -307,11 +322,20 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
         uB = uF;
         joined = v.prevU;
     }
+#elif _SSILVB_RADIUS_CLIP >= 2
+    // Beyond the sphere (_SSILVB_RADIUS_CLIP 2): the line from the previous sample half way to this one, where the
+    // sphere's edge lies on average (no held distance and no division; 1 VALU for the midpoint)
+    float mid = 0.5 * (v.prevU + uF);
+    uF = smp.crossing ? mid : uF;
+    uB = smp.crossing ? v.prevU : uB;
+    joined = (connected || smp.crossing) ? v.prevU : uF;
 #endif
     float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
     v.prevU = uF;
-#if _SSILVB_RADIUS_CLIP
+#if _SSILVB_RADIUS_CLIP == 1
     v.prevAbove = true;
+#elif _SSILVB_RADIUS_CLIP >= 2
+    v.prevAbove = !smp.crossing;
 #endif
     uint bits = SSILVB_SectorMask(lo, hi, prm.cover);
 #if _SSILVB_LIGHT_MASK

@@ -37,7 +37,7 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
 void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side) {}
 void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp) {}
 void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm, bool inside) {}
-bool SSILVB_VisibilityCrossing(SSILVB_Visibility v) { return false; }
+bool SSILVB_VisibilityCrossing(SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm) { return false; }
 
 // A sample counts only when it raises the horizon on its side.
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,

@@ -81,9 +81,10 @@
 // An experiment, AO alone (SSILVB_FEATURES 0), off by default (README, "Where the radius ends between samples").
 // 1: the first sample beyond the search sphere, after one inside it that occluded, occludes the part of the line
 // between them inside the sphere: from the previous sample's coordinate part way to its own, by where the squared
-// distance reaches the radius's, where the two are one surface or it comes towards the camera. 0: it occludes
-// nothing, and the surface between the last sample inside and the sphere is lost (sparse steps: AO too bright at
-// the foot of walls).
+// distance reaches the radius's, where the two are one surface or it comes towards the camera. 2: half the way
+// to its own, where it comes no further from the camera than the thickness (a held distance, a division and a wave
+// per SIMD less than 1 on RDNA2). 0: it occludes nothing, and the surface between the last sample inside and the
+// sphere is lost (sparse steps: AO too bright at the foot of walls).
 #ifndef _SSILVB_RADIUS_CLIP
   #define _SSILVB_RADIUS_CLIP 0
 #endif

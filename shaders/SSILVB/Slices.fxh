@@ -137,7 +137,7 @@ void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     float light = 0.0;
     // Above the tangent plane: smp.c > 0, tested on smp.dN, which has its sign.
 #if _SSILVB_RADIUS_CLIP
-    smp.crossing = !inside && smp.d2 >= 1e-12 && SSILVB_VisibilityCrossing(vis);
+    smp.crossing = !inside && smp.d2 >= 1e-12 && SSILVB_VisibilityCrossing(vis, smp, prm);
     bool above = (inside || smp.crossing) && smp.dN > 0.0, fresh = false;
 #else
     bool above = inside && smp.dN > 0.0, fresh = false;
