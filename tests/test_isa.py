@@ -84,11 +84,13 @@ def test_an_unknown_family_is_refused():
 # 195 / 158, AO 146 / 108 = 1.35 and 155 / 111 = 1.40; the sector mask's empty range taken by the full mask's select
 # and no guard before the back face's rsqrt (both bit-identical), 180 / 151 = 1.19 and 193 / 158 = 1.22, AO 144 / 108
 # = 1.33 and 153 / 111 = 1.38; h's sign on its square-root factor (an fma with h(0)) and the back face's O as a
-# quadratic in x^2, 178 / 151 = 1.18 and 191 / 158 = 1.21, AO 142 / 108 = 1.31 and 151 / 111 = 1.36.
+# quadratic in x^2, 178 / 151 = 1.18 and 191 / 158 = 1.21, AO 142 / 108 = 1.31 and 151 / 111 = 1.36; the full-mask
+# test once per side, not per sample, and, without light, the back face's O linear in x^2 and the sector count at
+# most 31, 177 / 151 = 1.17 and 190 / 158 = 1.20, AO 138 / 108 = 1.28 and 147 / 111 = 1.32.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.32, ("medium", "hbil-medium"): 1.19},
-          "vega10": {("ao-medium", "gtao-medium"): 1.37, ("medium", "hbil-medium"): 1.22}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 143, "medium": 179}, "vega10": {"ao-medium": 152, "medium": 192}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.18},
+          "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.21}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 178}, "vega10": {"ao-medium": 148, "medium": 191}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
@@ -141,7 +143,8 @@ def test_slice_loop_cost_against_the_baselines(family):
 # The issue's target for the throughput model: SSILVB's AO slice pass at 1080p at most 1.25 x GTAO's on the two
 # boards it names. Measured at the commit that met it: 0.8966 / 0.7184 ms on an RX 6800 XT (navi21's counts) and
 # 11.35 / 9.092 ms on the Steam Deck (vangogh's), both 1.248 (`ssilvb isa --configs ao-medium gtao-medium --model
-# rx6800xt steamdeck`).
+# rx6800xt steamdeck`); 0.8778 / 0.7184 and 11.11 / 9.092 (1.222) since the full-mask test went per side, the back
+# face's O linear and the sector count at most 31 without light.
 MODELLED_RATIO = {"rx6800xt": 1.25, "steamdeck": 1.25}
 
 

@@ -98,14 +98,21 @@ float SSILVB_SectorCoord(SSILVB_Visibility v, SSILVB_Slice s, float c, float cos
 }
 
 // O(x) = asin(x) + x sqrt(1 - x^2) for x in [-1, 1] (SSILVB_SectorCoordView): odd and C1 (O' = 2 sqrt(1 - x^2)),
-// so an odd polynomial fits it with no square root: x (a + b x^2), fitted by reweighted least squares, |error| <
-// 1.05e-2 (equiripple), which moves a back face's sector coordinate by at most 3.3e-3, a tenth of a sector. (x times
-// a quadratic in x^2, |error| < 2.8e-3, cost a VALU instruction more per sample on RDNA2 for AO errors within 0.2 %
-// of these and indirect light's within 0.6 % on the 26 test-size captures at Medium; a cubic, 1.1e-3, one more
-// again. The same fit for h, front faces, moved indirect light by up to 4 %: their coordinate is the exact one.)
+// so an odd polynomial fits it with no square root, fitted by reweighted least squares (equiripple). Where light
+// is gathered, x times a quadratic in x^2, |error| < 2.8e-3, which moves a back face's sector coordinate by at most
+// 8.4e-4, 0.027 of a sector (a cubic, 1.1e-3, cost a VALU instruction more per sample for AO errors within 0.13 %
+// on the 26 test-size captures at Medium, indirect light's within 0.4 %). Without light, x (a + b x^2), |error| <
+// 1.05e-2, a tenth of a sector, a VALU instruction fewer: AO within 0.3 % of the quadratic's on the 26 captures of
+// either size at Medium, but with light pole's faint indirect bias moved by 2.4 % at 960 x 540 (0.170 -> 0.174).
+// (The same quadratic for h, front faces, moved indirect light by up to 4 %: their coordinate is the exact one.)
 float SSILVB_ViewAngleTerm(float x)
 {
-    return x * (-0.46376084 * (x * x) + 2.04497971);
+    float x2 = x * x;
+#if SSILVB_FEATURES >= 2
+    return x * ((-0.17207453 * x2 - 0.23811157) * x2 + 1.98370658);
+#else
+    return x * (-0.46376084 * x2 + 2.04497971);
+#endif
 }
 
 // The same coordinate by x = cos t = dot(w, V): cos 2t = 2x^2 - 1 and sin 2t = side 2x sqrt(1 - x^2) expand the
