@@ -77,16 +77,17 @@ def test_sector_cover_grows_with_the_steps(gpu):
 
 def test_radius_clip_closes_the_gap_where_the_radius_ends(gpu):
     """_SSILVB_RADIUS_CLIP (an experiment for AO alone, off by default): the first sample beyond the search sphere,
-    after one inside it that occluded, occludes the surface between them up to the sphere. At Medium's 6 steps the
-    foot of `fence`'s wall (the floor in front of it) and `emissive-patch`'s room come closer to the reference
-    (measured at 320 x 180: AO MAE 0.0238 -> 0.0208 and 0.0172 -> 0.0120; README, "Where the radius ends between
-    samples")."""
+    after one inside it that occluded, occludes the surface between them up to the sphere (1), or half the way to
+    itself (2, the cheap form). At Medium's 6 steps the foot of `fence`'s wall (the floor in front of it) and
+    `emissive-patch`'s room come closer to the reference (measured at 320 x 180: AO MAE 0.0238 -> 0.0208 with 1 and
+    0.0209 with 2, 0.0172 -> 0.0120 and 0.0129; README, "Where the radius ends between samples")."""
     medium = builtin()["ao-medium"].uniforms
-    for name, gain in (("fence", 0.08), ("emissive-patch", 0.25)):
+    for name, gains in (("fence", (0.08, 0.08)), ("emissive-patch", (0.25, 0.2))):
         cap = load_capture(REPO / "captures" / name)
         errs = []
-        for clip in ("0", "1"):
+        for clip in ("0", "1", "2"):
             res = run_effect(cap, defines={"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": clip}, uniforms=medium,
                              device=gpu, repeat=1, warmup=0)
             errs.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
-        assert errs[1] < (1.0 - gain) * errs[0], (name, errs)
+        for err, gain in zip(errs[1:], gains):
+            assert err < (1.0 - gain) * errs[0], (name, errs)
