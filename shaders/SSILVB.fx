@@ -516,7 +516,7 @@ float PS_ViewDepth(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 float2 PS_DepthThickness(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
 {
     float z = SSILVB_FetchViewZ(uv, 0.0);
-    float cap = SSILVB_GrowingThickness(SSILVB_Thickness, z);
+    float cap = SSILVB_BackCap(SSILVB_Thickness, z);
     if (SSILVB_IsSky(z, SSILVB_NearPlane))
         return float2(z, cap);
     float2 tanHalfFov = SSILVB_CameraTanHalfFov();

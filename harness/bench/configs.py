@@ -77,6 +77,10 @@ _FAMILIES = [
     ("ao-<q>-radius-clip-mid", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "2"}, {},
      "AO only, the first sample beyond the radius occluding half the way to it where it comes no further from the "
      "camera than the thickness (an experiment)"),
+    ("<q>-thickness-back-0.2", "all", DEFAULT_EFFECT, {"_SSILVB_BACK_GROWTH": "0.2"}, {},
+     "wide surfaces' back faces max(Thickness, 0.2 z) deep, their joins as before (an experiment)"),
+    ("ao-<q>-thickness-back-0.2", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_BACK_GROWTH": "0.2"}, {},
+     "AO only, wide surfaces' back faces max(Thickness, 0.2 z) deep (an experiment)"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
     ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},

@@ -313,7 +313,14 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
     // Joined within the thickness times _SSILVB_THICKNESS_JOIN (at its default 1 this folds away).
-    bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * thickness,
+#if _SSILVB_THICKNESS_MODEL == 2 && defined(_SSILVB_BACK_GROWTH)
+    // Wide surfaces' back faces lie deeper than the growing model's (_SSILVB_BACK_GROWTH), their joins do not: a wall
+    // taken 1 m thick would join a pole 0.9 m in front of it (3 VALU per sample on RDNA2)
+    float joinThickness = min(thickness, SSILVB_GrowingThickness(prm.thickness, smp.position.z));
+#else
+    float joinThickness = thickness;
+#endif
+    bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * joinThickness,
                                                           (dist - v.prevDist) * smp.position.z * slope);
     float joined = connected ? v.prevU : uF;
 #if _SSILVB_RADIUS_CLIP == 1

@@ -31,6 +31,19 @@ float SSILVB_GrowingThickness(float thickness, float z)
     return max(thickness, _SSILVB_THICKNESS_GROWTH * z);
 }
 
+// Model 2's cap: the thickness of surfaces wider than it (walls, floors, solid boxes seen face-on), and how far the
+// lines are walked. _SSILVB_BACK_GROWTH, where defined, grows it faster than the growing model's, for back faces
+// only: the joins keep the growing model's (SSILVB_VisibilityAdd; an experiment, README, "Thickness from the
+// surface's extent").
+float SSILVB_BackCap(float thickness, float z)
+{
+#ifdef _SSILVB_BACK_GROWTH
+    return max(thickness, _SSILVB_BACK_GROWTH * z);
+#else
+    return SSILVB_GrowingThickness(thickness, z);
+#endif
+}
+
 // A tap is off the surface where depth grows by more than this many times the lateral step (8: about 83 degrees
 // from facing the camera; grazing floors and table tops stay one surface, a pole in front of a wall does not).
 static const float SSILVB_THICKNESS_FALL_SLOPE = 8.0;
