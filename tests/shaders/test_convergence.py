@@ -89,5 +89,5 @@ def test_radius_clip_closes_the_gap_where_the_radius_ends(gpu):
             res = run_effect(cap, defines={"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": clip}, uniforms=medium,
                              device=gpu, repeat=1, warmup=0)
             errs.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
-        for err, gain in zip(errs[1:], gains):
+        for err, gain in zip(errs[1:], gains, strict=True):
             assert err < (1.0 - gain) * errs[0], (name, errs)
