@@ -82,6 +82,9 @@ _FAMILIES = [
     ("ao-<q>-thickness-back-0.2", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_BACK_GROWTH": "0.2"}, {},
      "AO only, wide surfaces' back faces max(Thickness, 0.2 z) deep (an experiment)"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
+    ("gtao-<q>-radius-clip", "all", GTAO, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "1"}, {},
+     "the GTAO baseline with the radius clip of ao-<q>-radius-clip: the first sample beyond the radius raises the "
+     "horizon part way to its own angle (an experiment)"),
     ("hbil-<q>", "all", HBIL, {}, {}, "the HBIL baseline (horizons with indirect light)"),
     ("<q>-fetchonly", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FETCH_ONLY": "1"}, {},
      "the slice pass's fetch-only twin: its memory floor (roofline)"),

@@ -22,6 +22,14 @@ struct SSILVB_Visibility
     float hNeg; // and on the -ortho side
     float aoPos; // the same within the AO radius
     float aoNeg;
+#if _SSILVB_RADIUS_CLIP
+    // The radius clip (SSILVB/Bitmask.fxh's, for a like-for-like comparison): the previous sample on this side, its
+    // horizon angle, depth and squared distance, and whether it lay inside the sphere above the tangent plane.
+    float prevT;
+    float prevZ;
+    float prevD2;
+    bool prevAbove;
+#endif
 };
 
 SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
@@ -31,13 +39,46 @@ SSILVB_Visibility SSILVB_VisibilityBegin(SSILVB_Slice s)
     v.hNeg = s.n - SSILVB_HALF_PI;
     v.aoPos = v.hPos;
     v.aoNeg = v.hNeg;
+#if _SSILVB_RADIUS_CLIP
+    v.prevT = 0.0; v.prevZ = 0.0; v.prevD2 = 0.0; v.prevAbove = false;
+#endif
     return v;
 }
 
-void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side) {}
-void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp) {}
-void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm, bool inside) {}
-bool SSILVB_VisibilityCrossing(SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm) { return false; }
+void SSILVB_VisibilityBeginSide(inout SSILVB_Visibility v, SSILVB_Slice s, float side)
+{
+#if _SSILVB_RADIUS_CLIP
+    v.prevAbove = false;
+#endif
+}
+
+void SSILVB_VisibilityBelow(inout SSILVB_Visibility v, SSILVB_Sample smp)
+{
+#if _SSILVB_RADIUS_CLIP
+    v.prevAbove = false;
+#endif
+}
+
+void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm, bool inside)
+{
+#if _SSILVB_RADIUS_CLIP
+    v.prevZ = smp.position.z;
+    v.prevD2 = smp.d2;
+#endif
+}
+
+// The radius clip: a sample beyond the sphere after one inside it above the tangent plane raises the horizon part
+// way from that one's angle to its own, by where the squared distance reaches the radius's, where it comes no
+// further from the camera than the growing thickness (horizons have no connection test: they take every surface
+// as going on below its sample).
+bool SSILVB_VisibilityCrossing(SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
+{
+#if _SSILVB_RADIUS_CLIP
+    return v.prevAbove && smp.position.z - v.prevZ <= max(prm.thickness, 0.1 * smp.position.z);
+#else
+    return false;
+#endif
+}
 
 // A sample counts only when it raises the horizon on its side.
 bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Pixel px,
@@ -49,6 +90,12 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // horizon at its mirror image across the normal: AO too bright under overhangs).
     float a = SSILVB_FastAcos(smp.c); // c in [0, 1]
     float tC = s.n + smp.side * (min(smp.c, smp.cosV) > s.cosN ? -a : a);
+#if _SSILVB_RADIUS_CLIP
+    if (smp.crossing)
+        tC = v.prevT + saturate((prm.giRadius2 - v.prevD2) / max(smp.d2 - v.prevD2, 1e-20)) * (tC - v.prevT);
+    v.prevT = tC;
+    v.prevAbove = !smp.crossing;
+#endif
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     bool raises = smp.side > 0.0 ? tC < v.hPos : tC > v.hNeg;
     light = 0.0;
