@@ -91,3 +91,17 @@ def test_radius_clip_closes_the_gap_where_the_radius_ends(gpu):
             errs.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
         for err, gain in zip(errs[1:], gains, strict=True):
             assert err < (1.0 - gain) * errs[0], (name, errs)
+
+
+def test_radius_clip_helps_the_horizons_alike(gpu):
+    """The same clip given to the GTAO baseline (`gtao-<q>-radius-clip`) lowers its error where the bitmask's does,
+    so that ratios with the clip compare representations (measured at 320 x 180, Medium: `fence` 0.0330 -> 0.0309,
+    `emissive-patch` 0.0164 -> 0.0114; README, "Where the radius ends between samples")."""
+    cfgs = builtin()
+    for name, gain in (("fence", 0.04), ("emissive-patch", 0.25)):
+        cap = load_capture(REPO / "captures" / name)
+        errs = []
+        for cfg in (cfgs["gtao-medium"], cfgs["gtao-medium-radius-clip"]):
+            res = run_effect(cap, cfg.effect, None, cfg.defines, cfg.uniforms, device=gpu, repeat=1, warmup=0)
+            errs.append(ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"])
+        assert errs[1] < (1.0 - gain) * errs[0], (name, errs)
