@@ -801,7 +801,7 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     if (SSILVB_DebugView == 13)
     {
 #if _SSILVB_THICKNESS_PASS
-        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / SSILVB_GrowingThickness(SSILVB_Thickness, z);
+        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / SSILVB_BackCap(SSILVB_Thickness, z);
         return float4(thick.xxx, 1.0);
 #else
         return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with _SSILVB_THICKNESS_MODEL 2
