@@ -81,6 +81,10 @@ _FAMILIES = [
      "wide surfaces' back faces max(Thickness, 0.2 z) deep, their joins as before (an experiment)"),
     ("ao-<q>-thickness-back-0.2", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_BACK_GROWTH": "0.2"}, {},
      "AO only, wide surfaces' back faces max(Thickness, 0.2 z) deep (an experiment)"),
+    ("ao-<q>-thickness-back-0.2-half", "all", DEFAULT_EFFECT,
+     {"SSILVB_FEATURES": "0", "_SSILVB_BACK_GROWTH": "0.2", "_SSILVB_THICKNESS_HALF_WIDTH": "1"}, {},
+     "AO only, wide surfaces' back faces 0.2 z deep and a line leaving the screen on one side taking twice the "
+     "other side's half-width (an experiment)"),
     ("gtao-<q>", "all", GTAO, {"SSILVB_FEATURES": "0"}, {}, "the GTAO baseline (horizons), AO only"),
     ("gtao-<q>-radius-clip", "all", GTAO, {"SSILVB_FEATURES": "0", "_SSILVB_RADIUS_CLIP": "1"}, {},
      "the GTAO baseline with the radius clip of ao-<q>-radius-clip: the first sample beyond the radius raises the "

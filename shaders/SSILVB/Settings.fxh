@@ -119,6 +119,9 @@
 // _SSILVB_BACK_GROWTH, undefined by default (an experiment): with model 2, the cap grows as max(Thickness, this z)
 // for back faces, so that surfaces wider than it lie deeper, while joins keep the growing model's thickness
 // (README, "Thickness from the surface's extent"; `<q>-thickness-back-0.2`).
+// _SSILVB_THICKNESS_HALF_WIDTH, undefined by default (an experiment): a line whose one side leaves the screen and
+// whose other side falls takes twice that side's half-width, where it said nothing (the cap): a pole's pixels near
+// the screen's top and bottom edges are thin too (`<q>-thickness-back-0.2-half`).
 // What a far sample (beyond the AO radius: indirect light only) lights: 1 every sector from its front face down
 // to the slice's edge, as a horizon does (default; the sectors its own bitmask leaves open below it look at
 // what it hides, of which the frame shows nothing) | 0 the sectors of its bitmask, as a near sample. Directional

@@ -51,18 +51,23 @@ static const float SSILVB_THICKNESS_FALL_SLOPE = 8.0;
 static const int SSILVB_THICKNESS_TAPS = 12;
 
 // One side of one line: walks from the pixel (uv, view depth z) along `dir` (pixels) until depth falls away.
-// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space).
+// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space), `off` whether the walk
+// left the screen first.
 bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float focalPx, float2 tanHalfFov,
-                       float2 pixelSize, float thickness, out float3 end)
+                       float2 pixelSize, float thickness, out float3 end, out bool off)
 {
     float len = length(dir);
     float prevZ = z, prevD = 0.0, d = 1.0;
     bool fell = false;
+    off = false;
     [loop] for (int i = 0; i < SSILVB_THICKNESS_TAPS && d * len <= reachPx; i++)
     {
         float2 tuv = uv + dir * (d * pixelSize);
         if (any(tuv < 0.0) || any(tuv > 1.0))
+        {
+            off = true;
             break; // off screen: unknown
+        }
         float zt = SSILVB_FetchViewZ(tuv, 0.0);
         float lateral = (d - prevD) * len * prevZ / focalPx;
         if (zt - prevZ > max(thickness, SSILVB_THICKNESS_FALL_SLOPE * lateral))
@@ -84,8 +89,15 @@ float SSILVB_SurfaceWidth(float2 uv, float z, float2 dir, float cap, float focal
 {
     float reachPx = cap * focalPx / z; // the cap's extent in pixels at the pixel's depth
     float3 endA, endB;
-    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endA);
-    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endB);
+    bool offA, offB;
+    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endA, offA);
+    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, endB, offB);
+#ifdef _SSILVB_THICKNESS_HALF_WIDTH
+    // A side that left the screen says nothing: take the other side's half-width twice, where that one fell
+    float3 P = SSILVB_ViewPosition(uv, z, tanHalfFov);
+    if (fellA != fellB && (offA || offB))
+        return min(2.0 * length((fellA ? endA : endB) - P), cap);
+#endif
     return fellA && fellB ? min(length(endA - endB), cap) : cap;
 }
 
