@@ -9,6 +9,7 @@
 
 #include "Settings.fxh"
 #include "Sampling.fxh"
+#include "Thickness.fxh"
 
 #if _SSILVB_VISIBILITY == 2
   #define SSILVB_VISIBILITY_LIGHTS 1
@@ -74,7 +75,7 @@ void SSILVB_VisibilityNext(inout SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_
 bool SSILVB_VisibilityCrossing(SSILVB_Visibility v, SSILVB_Sample smp, SSILVB_Params prm)
 {
 #if _SSILVB_RADIUS_CLIP
-    return v.prevAbove && smp.position.z - v.prevZ <= max(prm.thickness, 0.1 * smp.position.z);
+    return v.prevAbove && smp.position.z - v.prevZ <= SSILVB_GrowingThickness(prm.thickness, smp.position.z);
 #else
     return false;
 #endif

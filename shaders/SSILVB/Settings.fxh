@@ -84,7 +84,8 @@
 // distance reaches the radius's, where the two are one surface or it comes towards the camera. 2: half the way
 // to its own, where it comes no further from the camera than the thickness (a held distance, a division and a wave
 // per SIMD less than 1 on RDNA2). 0: it occludes nothing, and the surface between the last sample inside and the
-// sphere is lost (sparse steps: AO too bright at the foot of walls).
+// sphere is lost (sparse steps: AO too bright at the foot of walls). The GTAO baseline takes 1 too, on its horizons
+// (SSILVB/Horizons.fxh; `gtao-<q>-radius-clip`), so that ratios with the clip compare representations.
 #ifndef _SSILVB_RADIUS_CLIP
   #define _SSILVB_RADIUS_CLIP 0
 #endif
