@@ -21,7 +21,7 @@
 // for users: SSILVB_FEATURES (0 AO | 1 + directional ambient | 2 + indirect light, default | 3 + specular),
 // SSILVB_HALF_RES (0 | 1), SSILVB_DEPTH_MIPS (1-8, default 5), SSILVB_DEBUG (0 | 1).
 #include "SSILVB/Settings.fxh"
-#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 7
+#if !defined(SSILVB_VERSION) || SSILVB_VERSION != 8
   #error "SSILVB.fx needs the SSILVB/*.fxh headers of its own release: copy the whole SSILVB folder of this release"
 #endif
 #include "SSILVB/Host.fxh"
@@ -453,14 +453,16 @@ struct SSILVB_AmbientSlice
     float zMin;   // nearer than this, q is towards the camera or behind it: nothing on screen says what is there
 };
 
-SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float3 V, float3 ortho, float2 tanHalfFov)
+SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float invLen, float3 ortho, float2 tanHalfFov)
 {
     SSILVB_AmbientSlice a;
     float3 scale = float3(0.5 / tanHalfFov.x, -0.5 / tanHalfFov.y, 1.0);
     a.p = P * scale;
-    a.v = (SSILVB_Radius * V) * scale;
+    // V = -P invLen, by scalar factors of P rather than from V: read from V, the compiler held V (3 registers)
+    // through every slice's march for this, the other side of a uniform branch at default settings
+    a.v = a.p * (-SSILVB_Radius * invLen);
     a.o = (SSILVB_Radius * ortho) * scale;
-    a.y = 0.5 * float2(V.y, ortho.y);
+    a.y = float2(P.y * (-0.5 * invLen), 0.5 * ortho.y);
     a.zMin = 0.05 * P.z;
     return a;
 }
@@ -475,9 +477,13 @@ float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT)
     float blend = SSILVB_AmbientSource == 0 ? 1.0 : saturate(cosT * a.y.x + (sinT * a.y.y + 0.5));
     float3 gradient = lerp(SSILVB_GroundColor, SSILVB_SkyColor, blend);
     float3 q = a.p + cosT * a.v + sinT * a.o;
+    // The frame's colour replaces the gradient, not a return from inside the branch: with that return, the
+    // compiler held the lookups' values from one slice to the next, through the march (a GCN register granule at
+    // default features, SSILVB and HBIL alike)
+    float3 L = gradient;
     [branch] if (SSILVB_AmbientSource == 2 && q.z >= a.zMin)
-        return SSILVB_FetchRadiance(saturate(q.xy / q.z + 0.5), 5.0);
-    return gradient;
+        L = SSILVB_FetchRadiance(saturate(q.xy / q.z + 0.5), 5.0);
+    return L;
 }
 #endif
 

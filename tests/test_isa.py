@@ -86,24 +86,29 @@ def test_an_unknown_family_is_refused():
 # = 1.33 and 153 / 111 = 1.38; h's sign on its square-root factor (an fma with h(0)) and the back face's O as a
 # quadratic in x^2, 178 / 151 = 1.18 and 191 / 158 = 1.21, AO 142 / 108 = 1.31 and 151 / 111 = 1.36; the full-mask
 # test once per side, not per sample, and, without light, the back face's O linear in x^2 and the sector count at
-# most 31, 177 / 151 = 1.17 and 190 / 158 = 1.20, AO 138 / 108 = 1.28 and 147 / 111 = 1.32.
+# most 31, 177 / 151 = 1.17 and 190 / 158 = 1.20, AO 138 / 108 = 1.28 and 147 / 111 = 1.32; the march's sample and
+# the bitmask's faces in the order that frees registers (a scheduling change for ACO, bit-identical), 177 / 151 and
+# 191 / 157 = 1.22 (HBIL lost one too), AO 138 / 108 and 147 / 111.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
 RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.18},
-          "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.21}}
+          "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.22}}
 SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 178}, "vega10": {"ao-medium": 148, "medium": 191}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
 # were made again per slice to free the march's registers, 293 and 297 before the light was summed per sample),
-# where the directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459.
-SLICE_BODY_VALU = {"navi21": {"medium": 293}, "vega10": {"medium": 298}}
-# Waves per SIMD of the slice pass, as measured (GTAO / HBIL: navi21 24 / 12, vega10 7 / 3): not below today's,
-# and at least the baseline's in the same call (the issue's target) where that holds: on vega10 AO alone is a wave
-# behind GTAO (40 VGPRs against 36, 6 waves against 7), an open part of the issue. (On navi21 the default was two
-# behind HBIL with the mask of lit sectors, 88 VGPRs against 80, until the light was summed per sample: 80 and 12.)
-MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 12}, "vega10": {"ao-medium": 6, "medium": 3}}
+# where the directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459;
+# 273 and 271 since the ambient's two ways both end at the function's end.
+SLICE_BODY_VALU = {"navi21": {"medium": 273}, "vega10": {"medium": 271}}
+# Waves per SIMD of the slice pass, as measured: not below today's, and at least the baseline's in the same call (the
+# issue's target). Today navi21 AO 40 VGPRs and 24 waves (GTAO 40, 24), the default 64 and 16 (HBIL 72, 14); vega10
+# AO 36 and 7 (GTAO 36, 7), the default 68 and 3 (HBIL 72, 3). (On vega10 AO alone was a wave behind GTAO, 40 VGPRs
+# against 36, until the march's sample and the bitmask's faces were made in the order that frees registers and the
+# slice's weight was made after the march; on navi21 the default 80 and 12 until the ambient's early returns went,
+# and 88 and 10 with the mask of lit sectors until the light was summed per sample.)
+MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 16}, "vega10": {"ao-medium": 7, "medium": 3}}
 WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")],
-                     "vega10": [("medium", "hbil-medium")]}
+                     "vega10": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")]}
 
 
 SLICE_CONFIGS = ["ao-medium", "gtao-medium", "medium", "hbil-medium"]
@@ -144,7 +149,8 @@ def test_slice_loop_cost_against_the_baselines(family):
 # boards it names. Measured at the commit that met it: 0.8966 / 0.7184 ms on an RX 6800 XT (navi21's counts) and
 # 11.35 / 9.092 ms on the Steam Deck (vangogh's), both 1.248 (`ssilvb isa --configs ao-medium gtao-medium --model
 # rx6800xt steamdeck`); 0.8778 / 0.7184 and 11.11 / 9.092 (1.222) since the full-mask test went per side, the back
-# face's O linear and the sector count at most 31 without light.
+# face's O linear and the sector count at most 31 without light; 0.8818 / 0.7202 and 11.16 / 9.115 (1.224) since
+# the slice's weight is made after the march without light (navi21: 4 VALU more per slice, GTAO 1).
 MODELLED_RATIO = {"rx6800xt": 1.25, "steamdeck": 1.25}
 
 

@@ -288,18 +288,10 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
                           SSILVB_Params prm, out float light)
 {
     float thickness = SSILVB_SampleThickness(smp, prm);
-    // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
-    // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
-    // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
-    // b2 needs no guard before its rsqrt: the back face lies on the sample's screen ray, a texel or more off the
-    // pixel's, so b2 is at least (z / focalPx)^2, far above what rounding takes away (1 VALU per sample).
-    float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
-    // The front face by its elevation, the back face by its angle from V (dot(back - P, V) = dV - thickness), or
-    // the edge where it lies below the tangent plane (V lies in the slice: dot(V, N) / projLen = cos n). That
-    // test on the elevation, not on the angle, keeps a back face just under an open plane at the edge.
-    float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side); // c in (0, 1] here
-    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(b2));
-    uB = smp.dN < thickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
+    // In this order, the connection test first, then the back face, then the front face: each takes its inputs'
+    // last reads, so that the sample's depth, thickness and distance are not held through the sector coordinates'
+    // arithmetic (the other order, faces first, held 3 registers more there; with the march's sample made in its
+    // order too, AO alone 36 VGPRs on GCN where it was 40, and 7 waves per SIMD where 6, GTAO's; bit-identical).
     // Connected samples. Screen-space surfaces are continuous between samples of one object: occlude the
     // angles between them too, where a sample alone would leave the gap unlit. One object: closer in depth
     // than the thickness, or no steeper than `continuity` over their lateral distance. The second test
@@ -322,7 +314,22 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 #endif
     bool connected = abs(smp.position.z - v.prevZ) <= max(_SSILVB_THICKNESS_JOIN * joinThickness,
                                                           (dist - v.prevDist) * smp.position.z * slope);
-    float joined = connected ? v.prevU : uF;
+    // The previous sample's coordinate where connected, or -2: the range below takes min(..., |joined|) and
+    // max(..., joined), so -2 leaves both ends to the faces (coordinates lie in [0, 1]). Taken here, the test's
+    // result is a select at once; a select on uF, which comes later, kept the comparison's two operands instead.
+    float joined = connected ? v.prevU : -2.0;
+    // The back face lies along the pixel's view vector (the paper): back - P = delta - V thickness, in
+    // scalars. (Along the sample's own view ray, as Blender and GT-VBAO do, measured the same: 0.0299
+    // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
+    // b2 needs no guard before its rsqrt: the back face lies on the sample's screen ray, a texel or more off the
+    // pixel's, so b2 is at least (z / focalPx)^2, far above what rounding takes away (1 VALU per sample).
+    float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
+    // The front face by its elevation, the back face by its angle from V (dot(back - P, V) = dV - thickness), or
+    // the edge where it lies below the tangent plane (V lies in the slice: dot(V, N) / projLen = cos n). That
+    // test on the elevation, not on the angle, keeps a back face just under an open plane at the edge.
+    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(b2));
+    uB = smp.dN < thickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
+    float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side); // c in (0, 1] here
 #if _SSILVB_RADIUS_CLIP == 1
     if (smp.crossing)
     {
@@ -342,9 +349,9 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float mid = 0.5 * (v.prevU + uF);
     uF = smp.crossing ? mid : uF;
     uB = smp.crossing ? v.prevU : uB;
-    joined = (connected || smp.crossing) ? v.prevU : uF;
+    joined = (connected || smp.crossing) ? v.prevU : -2.0;
 #endif
-    float lo = min(min(uF, uB), joined), hi = max(max(uF, uB), joined);
+    float lo = min(min(uF, uB), abs(joined)), hi = max(max(uF, uB), joined);
     v.prevU = uF;
 #if _SSILVB_RADIUS_CLIP == 1
     v.prevAbove = true;
@@ -401,6 +408,13 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {
     return v.aoMask == 0xFFFFFFFFu;
+}
+
+// The slice's cosine-weighted mass M = cos n + n sin n, after its march: from the sector coordinates' factors, which
+// the march holds (0.5 cos n / M and 0.5 sin n / M; sideB is the first of them, signed by the side).
+float SSILVB_VisibilityMass(SSILVB_Visibility v, SSILVB_Slice s)
+{
+    return 0.5 * rsqrt(v.sideB * v.sideB + s.kSin * s.kSin);
 }
 
 // The slice's AO: its unoccluded cosine-weighted share within the AO radius.

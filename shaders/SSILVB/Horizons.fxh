@@ -134,6 +134,12 @@ bool SSILVB_VisibilityFull(SSILVB_Visibility v)
     return false;
 }
 
+// The slice's cosine-weighted mass, after its march (held for SSILVB_VisibilityAO).
+float SSILVB_VisibilityMass(SSILVB_Visibility v, SSILVB_Slice s)
+{
+    return s.mass;
+}
+
 float SSILVB_VisibilityAO(SSILVB_Visibility v, SSILVB_Slice s)
 {
     return saturate((SSILVB_Arc(s, v.aoPos) + SSILVB_Arc(s, v.aoNeg)) / max(s.mass, 1e-6));

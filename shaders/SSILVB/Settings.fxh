@@ -21,9 +21,11 @@
 //      SSILVB_Visibility.litMask).
 //   7  each sample's light goes into the pixel's sum (SSILVB_Gather's w); the representations take the plane
 //      beyond the screen's edge (SSILVB_VisibilityBeyond, _SSILVB_EDGE_PLANE).
+//   8  without light the slice's weight is made after the march from the representation's mass
+//      (SSILVB_VisibilityMass); SSILVB_AmbientBegin takes P's 1 / |P|, not V.
 #ifndef _SSILVB_SETTINGS_FXH
 #define _SSILVB_SETTINGS_FXH
-#define SSILVB_VERSION 7
+#define SSILVB_VERSION 8
 
 // ---- User-facing ---------------------------------------------------------------------------------------------
 

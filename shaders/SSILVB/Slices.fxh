@@ -14,7 +14,7 @@
 //   float2 SSILVB_FetchDepthThickness(float2 uv, float lod); // view z and thickness (_SSILVB_THICKNESS_PASS only)
 //   float3 SSILVB_FetchNormal(float2 uv);
 //   float3 SSILVB_FetchRadiance(float2 uv, float lod);      // only with SSILVB_FEATURES >= 1
-//   SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float3 V, float3 ortho, float2 tanHalfFov); // per slice,
+//   SSILVB_AmbientSlice SSILVB_AmbientBegin(float3 P, float invLen, float3 ortho, float2 tanHalfFov); // per slice,
 //   float3 SSILVB_AmbientAlong(SSILVB_AmbientSlice a, float cosT, float sinT); // then ambient light arriving along
 //          cosT V + sinT ortho (only with SSILVB_FEATURES >= 1)
 //   bool   SSILVB_AmbientIsConstant();                      // the same from every direction (a uniform test)
@@ -107,13 +107,15 @@ SSILVB_Sample SSILVB_MakeSample(SSILVB_Pixel px, SSILVB_Params prm, float2 suv, 
 #else
     smp.near = smp.d2 <= prm.radius2;
 #endif
+    // dot(delta, V) from P, which is held anyway (SSILVB_IntegrateSlices), here, where delta is: held until the
+    // bitmask read it, delta was 2 registers more at the march's peak. Both dot products before the reciprocal
+    // distance: delta's last read is the second, so it is not held alongside invD and what invD scales (the other
+    // order was a register more at the march's peak, on GCN for AO alone and on RDNA2 for HBIL: 72 VGPRs, not 80).
+    smp.dV = -dot(smp.delta, px.P) * px.invLen;
+    smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
     float invD = rsqrt(max(smp.d2, 1e-12));
     smp.w = smp.delta * invD;
-    // dot(delta, V) from P, which is held anyway (SSILVB_IntegrateSlices), here, where delta is: held until the
-    // bitmask read it, delta was 2 registers more at the march's peak
-    smp.dV = -dot(smp.delta, px.P) * px.invLen;
     smp.cosV = smp.dV * invD;
-    smp.dN = dot(smp.delta, px.N); // px.N is over projLen here (SSILVB_IntegrateSlices)
     // The elevation: a direction in the slice at angle t has dot(w, N) = projLen cos(t - n), so this is
     // cos(t - n). Samples sit at texel centres, slightly off the slice plane; measured by elevation every sample of
     // a plane lies exactly on its horizon, where acos(dot(w, V)) would lift in-plane samples above it (false
@@ -300,7 +302,9 @@ void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px,
     amb = 0.0;
     open = 0.0;
     specNorm = 0.0;
-    SSILVB_AmbientSlice a = SSILVB_AmbientBegin(px.P, px.V, s.ortho, tanHalfFov);
+    // Both ways end at the function's end, not at a return from inside the branch: with that return, the compiler
+    // held the last slice's results through every slice's march for the other way to keep (on RDNA2 6 to 9 registers
+    // at default features, for SSILVB and HBIL alike).
 #if SSILVB_FEATURES < 3
     // Ambient light the same from every direction (the default): the lookups cancel in amb / open, so the
     // sub-regions' centre directions are not needed, only their unoccluded shares. A uniform branch: every
@@ -312,24 +316,27 @@ void SSILVB_SliceAmbient(SSILVB_Visibility vis, SSILVB_Slice s, SSILVB_Pixel px,
         [unroll] for (int k = 0; k < 4; k++)
             unset += SSILVB_VisibilityUnset(vis, s, k);
         amb = 0.25 * unset * open;
-        return;
     }
+    else
 #endif
-    float4 cosT, sinT;
-    SSILVB_FetchQuantiles(s.n, cosT, sinT);
-    [unroll] for (int k = 0; k < 4; k++)
     {
-        float3 Lk = SSILVB_AmbientAlong(a, cosT[k], sinT[k]);
-        amb += SSILVB_VisibilityUnset(vis, s, k) * Lk;
-        open += Lk;
+        SSILVB_AmbientSlice a = SSILVB_AmbientBegin(px.P, px.invLen, s.ortho, tanHalfFov);
+        float4 cosT, sinT;
+        SSILVB_FetchQuantiles(s.n, cosT, sinT);
+        [unroll] for (int k = 0; k < 4; k++)
+        {
+            float3 Lk = SSILVB_AmbientAlong(a, cosT[k], sinT[k]);
+            amb += SSILVB_VisibilityUnset(vis, s, k) * Lk;
+            open += Lk;
 #if SSILVB_FEATURES >= 3
-        float3 wk = cosT[k] * px.V + sinT[k] * s.ortho;
-        specNorm += SSILVB_GGX(saturate(dot(px.N, normalize(px.V + wk))), alpha);
+            float3 wk = cosT[k] * px.V + sinT[k] * s.ortho;
+            specNorm += SSILVB_GGX(saturate(dot(px.N, normalize(px.V + wk))), alpha);
 #endif
+        }
+        amb *= 0.25;
+        open *= 0.25;
+        specNorm *= 0.25;
     }
-    amb *= 0.25;
-    open *= 0.25;
-    specNorm *= 0.25;
 }
 #endif
 
@@ -374,22 +381,35 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     float fetched = 0.0; // the fetch-only twin's
     float alpha = max(prm.roughness * prm.roughness, 0.02);
 
+    float normalScale = rsqrt(dot(px.N, px.N));
     [loop] for (int i = 0; i < prm.slices; i++)
     {
         float phi = (float(i) + noise.x) * SSILVB_PI / float(prm.slices);
         // The march holds neither the unit normal nor V: it reads the normal over the slice's projLen (px.N, one
         // multiply less per sample) and dot(delta, V) from P. Both are made again here, the normal unit again from
-        // the last slice's. That is 4 registers fewer at the march's peak, and on RDNA2 a wave per SIMD more for
-        // AO alone (SSILVB 40 VGPRs against 48, GTAO 40 either way).
-        px.N *= rsqrt(dot(px.N, px.N));
+        // the last slice's (normalScale, 1 / |px.N|, made after its march). That is 4 registers fewer at the march's
+        // peak, and on RDNA2 a wave per SIMD more for AO alone (SSILVB 40 VGPRs against 48, GTAO 40 either way).
+        px.N *= normalScale;
         px.V = -px.P * px.invLen;
         SSILVB_Slice s = SSILVB_MakeSlice(phi, px.V, px.N, prm.pixelSize);
         px.N *= s.invProjLen;
-        float w = s.projLen * s.mass;
+#if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+        float w = s.projLen * s.mass; // the march weighs each sample's light by the slice's weight
         wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
+#else
+        float w = 0.0; // no light: the march does not need the slice's weight (made after it)
+#endif
         float3 spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
         SSILVB_MarchSlice(vis, giSum, spec, count, fetched, s, px, prm, uv, st, w);
+#if !(SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS)
+        // Without light the slice's weight is made after the march, from what the march holds anyway (its projLen
+        // in the normal's length, and its mass in the representation's factors), not held through it: a register
+        // fewer at the march's peak (on GCN, AO alone 36 VGPRs and 7 waves per SIMD where 40 and 6), for 4 VALU per
+        // slice on RDNA2 (GTAO's 1). Not bit-identical: the weights move by their rounding (AO by under 5e-4).
+        w = rsqrt(dot(px.N, px.N)) * SSILVB_VisibilityMass(vis, s); // 1 / |N / projLen| is projLen, to a rounding
+        wSum += w;
+#endif
         float sliceAO = SSILVB_VisibilityAO(vis, s);
         count.occupancy += 1.0 - sliceAO;
         aoSum += w * sliceAO;
@@ -405,6 +425,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         specSum += w * spec / max(specNorm, 1e-6);
   #endif
 #endif
+        normalScale = rsqrt(dot(px.N, px.N)); // the next slice's (made last: nothing above holds it)
     }
 
 #if _SSILVB_FETCH_ONLY
