@@ -404,6 +404,22 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
     return float(SSILVB_CountBits(newBits)) / 32.0;
 }
 
+// The directions from a to b of the slice plane (along V and ortho, from the pixel), the continuation beyond the
+// screen of the surface at its edge inside the AO radius (SSILVB_EdgePlane, _SSILVB_EDGE_PLANE_AO): occluded for AO.
+// a is the edge sample `smp` itself unless `entered` (the line enters the radius's circle beyond it); a direction on
+// the other side of V is cut at V.
+void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
+                               float2 a, float2 b, bool entered)
+{
+    float xa = a.y * smp.side < 0.0 ? 1.0 : a.x * rsqrt(max(dot(a, a), 1e-20));
+    float xb = b.y * smp.side < 0.0 ? 1.0 : b.x * rsqrt(max(dot(b, b), 1e-20));
+    float ua = entered ? SSILVB_SectorCoordView(v, s, xa) : SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side);
+    float ub = SSILVB_SectorCoordView(v, s, xb);
+    uint bits = SSILVB_SectorMask(min(ua, ub), max(ua, ub), prm.cover);
+    v.mask |= bits;
+    v.aoMask |= bits;
+}
+
 // No later sample can change anything (the AO mask is full, so the other is too).
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {

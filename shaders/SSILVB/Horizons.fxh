@@ -129,6 +129,18 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
     return abs(SSILVB_Arc(s, old) - SSILVB_Arc(s, tD)) / max(s.mass, 1e-6);
 }
 
+// The same for AO (SSILVB/Bitmask.fxh's SSILVB_VisibilityBeyondAO): the AO horizon rises to the higher of the two
+// directions (the edge sample's own rose it already where a is the sample).
+void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
+                               float2 a, float2 b, bool entered)
+{
+    float xa = a.y * smp.side < 0.0 ? 1.0 : a.x * rsqrt(max(dot(a, a), 1e-20));
+    float xb = b.y * smp.side < 0.0 ? 1.0 : b.x * rsqrt(max(dot(b, b), 1e-20));
+    float t = smp.side * SSILVB_FastAcos(max(xb, entered ? xa : -1.0));
+    if (smp.side > 0.0) v.aoPos = min(v.aoPos, t); else v.aoNeg = max(v.aoNeg, t);
+    if (smp.side > 0.0) v.hPos = min(v.hPos, t); else v.hNeg = max(v.hNeg, t);
+}
+
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)
 {
     return false;

@@ -155,6 +155,11 @@
 #ifndef _SSILVB_EDGE_PLANE
   #define _SSILVB_EDGE_PLANE 0
 #endif
+// 1: where a slice leaves the screen, that plane occludes AO too, the part of it inside the AO radius, at every
+// feature level and in both representations (SSILVB_VisibilityBeyondAO) | 0 (default): AO keeps what its samples found.
+#ifndef _SSILVB_EDGE_PLANE_AO
+  #define _SSILVB_EDGE_PLANE_AO 0
+#endif
 // Indirect light's own denoising kernel (SSILVB.fx, PS_IndirectRows): taps on each side, in slice texels, and its
 // Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). On the 18 bench captures its design
 // was not chosen on, 9 / 6 gave final FLIP 0.0959 against 0.0968 without it, and 12 / 8 the same (README, "Noise").

@@ -170,8 +170,14 @@ void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     count.rejected += above && !fresh ? 1.0 : 0.0;
 }
 
-// The plane beyond the screen's edge where there is light to gather (_SSILVB_EDGE_PLANE) and an image to make.
+// The plane beyond the screen's edge where there is light to gather (_SSILVB_EDGE_PLANE) and an image to make, or
+// where it occludes AO within the AO radius (_SSILVB_EDGE_PLANE_AO, at every feature level).
 #if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+  #define _SSILVB_EDGE_PLANE_LIGHT 1
+#else
+  #define _SSILVB_EDGE_PLANE_LIGHT 0
+#endif
+#if (_SSILVB_EDGE_PLANE_LIGHT || _SSILVB_EDGE_PLANE_AO) && !_SSILVB_FETCH_ONLY
   #define _SSILVB_EDGE_PLANE_ON 1
 #else
   #define _SSILVB_EDGE_PLANE_ON 0
@@ -204,8 +210,24 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
     float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
     // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
     float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
+#if _SSILVB_EDGE_PLANE_LIGHT
+    // Light first: its newly lit sectors are those no sample occluded (without the mask of lit sectors)
     float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D);
     gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
+#endif
+#if _SSILVB_EDGE_PLANE_AO
+    // AO: the part of the line Q + t D, t >= 0, inside the AO radius's circle (|X|^2 = R^2 in the slice plane), from
+    // where it enters (Q itself where Q is inside) to where it leaves. Only what lies within the radius occludes AO,
+    // as the samples on screen do.
+    float2 Q = float2(smp.dV, q), d = D * rsqrt(max(dot(D, D), 1e-20));
+    float qd = dot(Q, d), disc = qd * qd - dot(Q, Q) + prm.radius2;
+    float t1 = sqrt(max(disc, 0.0)) - qd;
+    if (disc > 0.0 && t1 > 0.0)
+    {
+        float t0 = max(-qd - sqrt(disc), 0.0);
+        SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * d, Q + t1 * d, t0 > 0.0);
+    }
+#endif
 }
 #endif
 
@@ -263,13 +285,13 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #else
             SSILVB_Gather(vis, gi, spec, count, s, px, prm, suv, lod, dist, sgn, w);
 #endif
-#if _SSILVB_EDGE_PLANE_ON && _SSILVB_EDGE_PLANE >= 2
+#if _SSILVB_EDGE_PLANE_LIGHT && _SSILVB_EDGE_PLANE >= 2
             edgeUV = suv; // every sample: the side's last one, where the march ends, goes on as the edge's does
             edgeDist = dist;
 #endif
             if (edge)
             {
-#if _SSILVB_EDGE_PLANE_ON && _SSILVB_EDGE_PLANE == 1
+#if _SSILVB_EDGE_PLANE_ON && !(_SSILVB_EDGE_PLANE_LIGHT && _SSILVB_EDGE_PLANE >= 2)
                 edgeUV = suv;
                 edgeDist = dist;
 #endif
