@@ -199,35 +199,60 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
     SSILVB_Sample smp = SSILVB_MakeSample(px, prm, suv, 0.0, dist, sgn);
     // A surface, not the sky, within ten indirect radii, above the pixel's tangent plane (tested before the normal
     // is read), and its front facing the pixel. (Where D falls below the tangent plane, what the plane hides lies
-    // below the sample, which lights down to the edge already: the representation leaves it.)
-    if (SSILVB_IsSky(smp.position.z, prm.nearPlane) || smp.d2 > 100.0 * prm.giRadius2 || smp.dN <= 0.0)
-        return;
-    float3 Ns = SSILVB_FetchNormal(suv);
-    if (dot(smp.delta, Ns) >= 0.0)
-        return;
-    // In the slice plane, coordinates along V and ortho from the pixel: the plane's normal (a, b), the line
-    // D = (-b, a), the sample Q = (dV, q) and the eye O = (|P|, 0).
-    float a = -dot(Ns, px.P) * px.invLen, b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
-    // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away from P.
-    float2 D = ((smp.dV - 1.0 / px.invLen) * a + q * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
+    // below the sample, which lights down to the edge already: the representation leaves it.) Nested branches, not
+    // early returns: with a return, the compiler held the visibility's state of the way not taken through the march.
 #if _SSILVB_EDGE_PLANE_LIGHT
-    // Light first: its newly lit sectors are those no sample occluded (without the mask of lit sectors)
-    float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D);
-    gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
+    bool surface = !SSILVB_IsSky(smp.position.z, prm.nearPlane) && smp.d2 <= 100.0 * prm.giRadius2 && smp.dN > 0.0;
+#else
+    // (AO alone: the sky lies beyond ten AO radii; its test's threshold held a register through the march)
+    bool surface = smp.d2 <= 100.0 * prm.giRadius2 && smp.dN > 0.0;
+#endif
+    [branch] if (surface)
+    {
+        float3 Ns = SSILVB_FetchNormal(suv);
+        [branch] if (dot(smp.delta, Ns) < 0.0)
+        {
+            // In the slice plane, coordinates along V and ortho from the pixel: the plane's normal (a, b), the line
+            // D = (-b, a), the sample Q = (dV, q) and the eye O = (|P|, 0).
+            float a = -dot(Ns, px.P) * px.invLen;
+#if _SSILVB_EDGE_PLANE_LIGHT
+            float b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
+#else
+            // AO alone: ortho's two dot products made again from the slice's screen direction d, not held through
+            // the march: ortho is (P x d) x P = d |P|^2 - P (P . d) over its length |P| sqrt(|d|^2 |P|^2 - (P . d)^2),
+            // taken in scalars (its vector held 4 registers more). d from dirUV, which the march holds, scaled by the
+            // pixel's area; the max, a no-op on |dirUV| < 1, keeps the compiler from reading dirUV times a constant
+            // as SSILVB_MakeSlice's cos and sin, which it then held. |P| as |P|^2 / |P|: written 1 / invLen, the
+            // compiler took it as sqrt(|P|^2) and held |P|^2.
+            float2 dirUV = max(s.dirUV, -1.0), d = float2(dirUV.x * prm.pixelSize.y, -dirUV.y * prm.pixelSize.x);
+            float pp = 1.0 / (px.invLen * px.invLen), lenP = pp * px.invLen, pd = dot(px.P.xy, d);
+            float k = rsqrt(max(pp * (dot(d, d) * pp - pd * pd), 1e-30));
+            float b = (dot(Ns.xy, d) * pp + a * pd * lenP) * k;
+            float q = (dot(smp.delta.xy, d) * pp + smp.dV * pd * lenP) * k;
+#endif
+            // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away
+            // from P. (Its sign by ((dV - |P|) a + q b) q, taken over |P|.)
+            float2 D = ((smp.dV * px.invLen - 1.0) * a + (q * px.invLen) * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
+#if _SSILVB_EDGE_PLANE_LIGHT
+            // Light first: its newly lit sectors are those no sample occluded (without the mask of lit sectors)
+            float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D);
+            gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
 #endif
 #if _SSILVB_EDGE_PLANE_AO
-    // AO: the part of the line Q + t D, t >= 0, inside the AO radius's circle (|X|^2 = R^2 in the slice plane), from
-    // where it enters (Q itself where Q is inside) to where it leaves. Only what lies within the radius occludes AO,
-    // as the samples on screen do.
-    float2 Q = float2(smp.dV, q), d = D * rsqrt(max(dot(D, D), 1e-20));
-    float qd = dot(Q, d), disc = qd * qd - dot(Q, Q) + prm.radius2;
-    float t1 = sqrt(max(disc, 0.0)) - qd;
-    if (disc > 0.0 && t1 > 0.0)
-    {
-        float t0 = max(-qd - sqrt(disc), 0.0);
-        SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * d, Q + t1 * d, t0 > 0.0);
-    }
+            // AO: the part of the line Q + t D, t >= 0, inside the AO radius's circle (|X|^2 = R^2 in the slice
+            // plane), from where it enters (Q itself where Q is inside) to where it leaves. Only what lies within the
+            // radius occludes AO, as the samples on screen do.
+            float2 Q = float2(smp.dV, q), dn = D * rsqrt(max(dot(D, D), 1e-20));
+            float qd = dot(Q, dn), disc = qd * qd - dot(Q, Q) + prm.radius2;
+            float t1 = sqrt(max(disc, 0.0)) - qd;
+            if (disc > 0.0 && t1 > 0.0)
+            {
+                float t0 = max(-qd - sqrt(disc), 0.0);
+                SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * dn, Q + t1 * dn, t0 > 0.0);
+            }
 #endif
+        }
+    }
 }
 #endif
 
@@ -292,7 +317,9 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
             if (edge)
             {
 #if _SSILVB_EDGE_PLANE_ON && !(_SSILVB_EDGE_PLANE_LIGHT && _SSILVB_EDGE_PLANE >= 2)
+  #if _SSILVB_EDGE_PLANE_LIGHT
                 edgeUV = suv;
+  #endif
                 edgeDist = dist;
 #endif
                 break; // the last sample of this side (the fetch-only twin's too)
@@ -310,7 +337,18 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
 #endif
 #if _SSILVB_EDGE_PLANE_ON
         if (edgeDist >= 0.0 && !full)
+        {
+  #if !_SSILVB_EDGE_PLANE_LIGHT
+            // AO alone: the edge sample's coordinates made again from its distance, not held through the march
+            edgeUV = uv + sgn * s.dirUV * edgeDist;
+    #if _SSILVB_DEPTH_FILTER == 1
+            edgeUV = SSILVB_CentreTexel(edgeUV, SSILVB_DepthLod(edgeDist), prm.pixelSize);
+    #else
+            edgeUV = SSILVB_TexelCentre(edgeUV, SSILVB_DepthLod(edgeDist), prm.pixelSize);
+    #endif
+  #endif
             SSILVB_EdgePlane(vis, gi, s, px, prm, edgeUV, edgeDist, sgn, w);
+        }
 #endif
     }
 }
