@@ -152,6 +152,8 @@ _FAMILIES = [
      "the GTAO baseline with the same plane occluding AO"),
     ("<q>-edge-plane-ao", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE_AO": "1"}, {},
      "the default with the plane beyond the screen's edge occluding AO within the AO radius"),
+    ("<q>-edge-plane-both", ("medium",), DEFAULT_EFFECT, {"_SSILVB_EDGE_PLANE": "1", "_SSILVB_EDGE_PLANE_AO": "1"},
+     {}, "the plane beyond the screen's edge for directional ambient and light (<q>-edge-plane) and AO (<q>-edge-plane-ao)"),
     ("<q>-far-bitmask", ("medium",), DEFAULT_EFFECT, {"_SSILVB_FAR_HORIZON": "0"}, {},
      "samples beyond the AO radius light the sectors of their bitmask only (the default: down to the edge)"),
     ("<q>-continuity-0", ("medium",), DEFAULT_EFFECT, {}, {"SSILVB_Continuity": "0"},
