@@ -268,3 +268,24 @@ def test_the_plane_beyond_the_screens_edge(gpu, effect, value):
     ref = cap.references["indirect"]
     e0, e1 = (relative_errors(r.result("indirect"), ref) for r in (base, edge))
     assert e1["gi_bias"] > e0["gi_bias"] + 0.05 and e1["gi_rel_rmse"] < e0["gi_rel_rmse"]
+
+
+@pytest.mark.parametrize("effect, features", [(SSILVB, "0"), (GTAO, "0"), (SSILVB, "2")],
+                         ids=["ssilvb-ao", "gtao", "ssilvb-default"])
+def test_the_plane_beyond_the_screens_edge_for_ao(gpu, effect, features):
+    """_SSILVB_EDGE_PLANE_AO 1: an open plane's continuation beyond the screen occludes nothing (AO >= 0.99); on the
+    groove, whose floor and wall run out of the frame, the part of their planes inside the AO radius occludes what
+    the ray-cast reference's off-screen floor and wall occlude: AO MAE at Medium falls by a fifth or more (measured
+    0.0490 -> 0.0328 for the bitmask alone, 0.0457 -> 0.0291 for GTAO, 0.0465 -> 0.0303 at default features)."""
+    from harness.metrics import ao_errors
+    medium = {"SSILVB_Quality": "1"}
+    plane = {"SSILVB_FEATURES": features, "_SSILVB_EDGE_PLANE_AO": "1"}
+    for scene in ("plane-facing", "plane-open"):
+        cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
+        ao = ao_of(run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=plane, uniforms=medium))
+        surface = np.isfinite(hit.z)[2:-2, 2:-2]
+        assert ao[2:-2, 2:-2][surface].min() >= 0.99, f"{scene}: AO {ao[2:-2, 2:-2][surface].min():.4f}"
+    cap = load_capture(REPO / "captures" / "groove")
+    base, edge = (ao_errors(ao_of(run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=d, uniforms=medium)),
+                            cap.references["ao"])["ao_mae"] for d in ({"SSILVB_FEATURES": features}, plane))
+    assert edge < 0.8 * base, (base, edge)
