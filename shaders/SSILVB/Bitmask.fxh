@@ -396,7 +396,7 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
     if (D.x * (-smp.side * v.sideB) + D.y * s.kSin <= 0.0)
         return 0.0;
     // D's cosine from V; a D on the other side of V is cut at V
-    float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
+    float x = SSILVB_SideCosV(D, smp.side);
     float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side), uD = SSILVB_SectorCoordView(v, s, x);
     uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD), prm.cover);
     uint newBits = SSILVB_NewlyLit(v, bits);
@@ -411,8 +411,8 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
                                float2 a, float2 b, bool entered)
 {
-    float xa = a.y * smp.side < 0.0 ? 1.0 : a.x * rsqrt(max(dot(a, a), 1e-20));
-    float xb = b.y * smp.side < 0.0 ? 1.0 : b.x * rsqrt(max(dot(b, b), 1e-20));
+    float xa = SSILVB_SideCosV(a, smp.side);
+    float xb = SSILVB_SideCosV(b, smp.side);
     float ua = entered ? SSILVB_SectorCoordView(v, s, xa) : SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side);
     float ub = SSILVB_SectorCoordView(v, s, xb);
     uint bits = SSILVB_SectorMask(min(ua, ub), max(ua, ub), prm.cover);

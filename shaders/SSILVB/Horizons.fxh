@@ -120,7 +120,7 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
                               float2 D)
 {
-    float x = D.y * smp.side < 0.0 ? 1.0 : D.x * rsqrt(max(dot(D, D), 1e-20));
+    float x = SSILVB_SideCosV(D, smp.side);
     float tD = smp.side * SSILVB_FastAcos(x);
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     if (smp.side > 0.0 ? tD >= v.hPos : tD <= v.hNeg)
@@ -134,8 +134,8 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
                                float2 a, float2 b, bool entered)
 {
-    float xa = a.y * smp.side < 0.0 ? 1.0 : a.x * rsqrt(max(dot(a, a), 1e-20));
-    float xb = b.y * smp.side < 0.0 ? 1.0 : b.x * rsqrt(max(dot(b, b), 1e-20));
+    float xa = SSILVB_SideCosV(a, smp.side);
+    float xb = SSILVB_SideCosV(b, smp.side);
     float t = smp.side * SSILVB_FastAcos(max(xb, entered ? xa : -1.0));
     if (smp.side > 0.0) v.aoPos = min(v.aoPos, t); else v.aoNeg = max(v.aoNeg, t);
     if (smp.side > 0.0) v.hPos = min(v.hPos, t); else v.hNeg = max(v.hNeg, t);

@@ -38,6 +38,13 @@
 #endif
 #include "Roofline.fxh"
 
+// Light is gathered: indirect light (SSILVB_FEATURES >= 2) through a representation that lights (not GTAO's).
+#if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+  #define _SSILVB_GATHERS_LIGHT 1
+#else
+  #define _SSILVB_GATHERS_LIGHT 0
+#endif
+
 struct SSILVB_Lighting
 {
     float ao;
@@ -102,7 +109,7 @@ SSILVB_Sample SSILVB_MakeSample(SSILVB_Pixel px, SSILVB_Params prm, float2 suv, 
     smp.d2 = dot(smp.delta, smp.delta);
     smp.dist = dist;
     smp.side = sgn;
-#if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
+#if !_SSILVB_GATHERS_LIGHT
     smp.near = true; // the search radius is the AO radius (SSILVB_IntegrateSlices)
 #else
     smp.near = smp.d2 <= prm.radius2;
@@ -149,7 +156,7 @@ void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
     else
         SSILVB_VisibilityBelow(vis, smp); // below the tangent plane (its back face lower still), or outside
     SSILVB_VisibilityNext(vis, smp, prm, inside); // what the next sample on this side connects to
-#if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+#if _SSILVB_GATHERS_LIGHT
   #if _SSILVB_SKIP_NONEW
     if (fresh) // nothing newly occluded: no light can arrive through it, skip the fetches and the math
   #endif
@@ -172,7 +179,7 @@ void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 
 // The plane beyond the screen's edge where there is light to gather (_SSILVB_EDGE_PLANE) and an image to make, or
 // where it occludes AO within the AO radius (_SSILVB_EDGE_PLANE_AO, at every feature level).
-#if _SSILVB_EDGE_PLANE && SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS && !_SSILVB_FETCH_ONLY
+#if _SSILVB_EDGE_PLANE && _SSILVB_GATHERS_LIGHT && !_SSILVB_FETCH_ONLY
   #define _SSILVB_EDGE_PLANE_LIGHT 1
 #else
   #define _SSILVB_EDGE_PLANE_LIGHT 0
@@ -204,7 +211,8 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
 #if _SSILVB_EDGE_PLANE_LIGHT
     bool surface = !SSILVB_IsSky(smp.position.z, prm.nearPlane) && smp.d2 <= 100.0 * prm.giRadius2 && smp.dN > 0.0;
 #else
-    // (AO alone: the sky lies beyond ten AO radii; its test's threshold held a register through the march)
+    // (The plane for AO alone: the sky lies beyond ten AO radii; its test's threshold held a register through the
+    // march)
     bool surface = smp.d2 <= 100.0 * prm.giRadius2 && smp.dN > 0.0;
 #endif
     [branch] if (surface)
@@ -218,12 +226,12 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
 #if _SSILVB_EDGE_PLANE_LIGHT
             float b = dot(Ns, s.ortho), q = dot(smp.delta, s.ortho);
 #else
-            // AO alone: ortho's two dot products made again from the slice's screen direction d, not held through
-            // the march: ortho is (P x d) x P = d |P|^2 - P (P . d) over its length |P| sqrt(|d|^2 |P|^2 - (P . d)^2),
-            // taken in scalars (its vector held 4 registers more). d from dirUV, which the march holds, scaled by the
-            // pixel's area; the max, a no-op on |dirUV| < 1, keeps the compiler from reading dirUV times a constant
-            // as SSILVB_MakeSlice's cos and sin, which it then held. |P| as |P|^2 / |P|: written 1 / invLen, the
-            // compiler took it as sqrt(|P|^2) and held |P|^2.
+            // The plane for AO alone: ortho's two dot products made again from the slice's screen direction d,
+            // not held through the march: ortho is (P x d) x P = d |P|^2 - P (P . d) over its length
+            // |P| sqrt(|d|^2 |P|^2 - (P . d)^2), taken in scalars (its vector held 4 registers more). d from dirUV,
+            // which the march holds, scaled by the pixel's area; the max, a no-op on |dirUV| < 1, keeps the compiler
+            // from reading dirUV times a constant as SSILVB_MakeSlice's cos and sin, which it then held. |P| as
+            // |P|^2 / |P|: written 1 / invLen, the compiler took it as sqrt(|P|^2) and held |P|^2.
             float2 dirUV = max(s.dirUV, -1.0), d = float2(dirUV.x * prm.pixelSize.y, -dirUV.y * prm.pixelSize.x);
             float pp = 1.0 / (px.invLen * px.invLen), lenP = pp * px.invLen, pd = dot(px.P.xy, d);
             float k = rsqrt(max(pp * (dot(d, d) * pp - pd * pd), 1e-30));
@@ -339,7 +347,8 @@ void SSILVB_MarchSlice(inout SSILVB_Visibility vis, inout float3 gi, inout float
         if (edgeDist >= 0.0 && !full)
         {
   #if !_SSILVB_EDGE_PLANE_LIGHT
-            // AO alone: the edge sample's coordinates made again from its distance, not held through the march
+            // The plane for AO alone: the edge sample's coordinates made again from its distance, not held
+            // through the march
             edgeUV = uv + sgn * s.dirUV * edgeDist;
     #if _SSILVB_DEPTH_FILTER == 1
             edgeUV = SSILVB_CentreTexel(edgeUV, SSILVB_DepthLod(edgeDist), prm.pixelSize);
@@ -407,7 +416,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
     px.P = P;
     px.N = N;
     px.invLen = rsqrt(dot(P, P));
-#if SSILVB_FEATURES < 2 || !SSILVB_VISIBILITY_LIGHTS
+#if !_SSILVB_GATHERS_LIGHT
     prm.giRadius = prm.radius; // no indirect light: nothing to gather beyond the AO radius
     prm.farSteps = 0;
 #endif
@@ -453,7 +462,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         px.V = -px.P * px.invLen;
         SSILVB_Slice s = SSILVB_MakeSlice(phi, px.V, px.N, prm.pixelSize);
         px.N *= s.invProjLen;
-#if SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS
+#if _SSILVB_GATHERS_LIGHT
         float w = s.projLen * s.mass; // the march weighs each sample's light by the slice's weight
         wSum += w; // before the march: w alone is held through it (2 registers fewer than projLen and M)
 #else
@@ -462,7 +471,7 @@ SSILVB_Lighting SSILVB_IntegrateSlices(float2 uv, float2 pixel, float3 P, float3
         float3 spec = 0.0;
         SSILVB_Visibility vis = SSILVB_VisibilityBegin(s);
         SSILVB_MarchSlice(vis, giSum, spec, count, fetched, s, px, prm, uv, st, w);
-#if !(SSILVB_FEATURES >= 2 && SSILVB_VISIBILITY_LIGHTS)
+#if !_SSILVB_GATHERS_LIGHT
         // Without light the slice's weight is made after the march, from what the march holds anyway (its projLen
         // in the normal's length, and its mass in the representation's factors), not held through it: a register
         // fewer at the march's peak (on GCN, AO alone 36 VGPRs and 7 waves per SIMD where 40 and 6), for 4 VALU per
