@@ -88,11 +88,13 @@ def test_an_unknown_family_is_refused():
 # test once per side, not per sample, and, without light, the back face's O linear in x^2 and the sector count at
 # most 31, 177 / 151 = 1.17 and 190 / 158 = 1.20, AO 138 / 108 = 1.28 and 147 / 111 = 1.32; the march's sample and
 # the bitmask's faces in the order that frees registers (a scheduling change for ACO, bit-identical), 177 / 151 and
-# 191 / 157 = 1.22 (HBIL lost one too), AO 138 / 108 and 147 / 111.
+# 191 / 157 = 1.22 (HBIL lost one too), AO 138 / 108 and 147 / 111; with the planes beyond the screen's edge the
+# default (every representation takes them: the edge sample's coordinates are kept through the march for light),
+# 179 / 153 = 1.17 and 195 / 162 = 1.20, AO 139 / 109 and 148 / 112.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
 RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.18},
           "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.22}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 178}, "vega10": {"ao-medium": 148, "medium": 191}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 179}, "vega10": {"ao-medium": 148, "medium": 195}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
@@ -105,8 +107,10 @@ SLICE_BODY_VALU = {"navi21": {"medium": 273}, "vega10": {"medium": 271}}
 # AO 36 and 7 (GTAO 36, 7), the default 68 and 3 (HBIL 72, 3). (On vega10 AO alone was a wave behind GTAO, 40 VGPRs
 # against 36, until the march's sample and the bitmask's faces were made in the order that frees registers and the
 # slice's weight was made after the march; on navi21 the default 80 and 12 until the ambient's early returns went,
-# and 88 and 10 with the mask of lit sectors until the light was summed per sample.)
-MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 16}, "vega10": {"ao-medium": 7, "medium": 3}}
+# and 88 and 10 with the mask of lit sectors until the light was summed per sample.) With the planes beyond the
+# screen's edge as the default, in every representation: navi21 AO 40 and 24 (GTAO 48, 20), the default 72 and 14
+# (HBIL 72, 14); vega10 AO 40 and 6 (GTAO 40, 6), the default 72 and 3 (HBIL 76, 3).
+MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 14}, "vega10": {"ao-medium": 6, "medium": 3}}
 WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")],
                      "vega10": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")]}
 

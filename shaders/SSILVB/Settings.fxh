@@ -146,19 +146,21 @@
 #ifndef _SSILVB_OFFSCREEN_EDGE
   #define _SSILVB_OFFSCREEN_EDGE 1
 #endif
-// 1: where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a plane
-// (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with its
-// radiance | 2: the same also where a side's march ends on screen, with its last sample | 0 (default): only what
-// the samples on screen found. Either way indirect light came closer to the truth on every capture measured but
-// one (equal), the frame on 19-20 of the 26 bundled captures but on only 3 (at 1) or 4 (at 2) of the 6 held out,
-// and on RDNA2 a wave per SIMD less: README, "What the frame lacks".
+// 1 (default): where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a
+// plane (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with
+// its radiance | 2: the same also where a side's march ends on screen, with its last sample | 0: only what the
+// samples on screen found. At 1 indirect light came closer to the truth on every capture measured but one (equal),
+// the frame on 19 of the 26 bundled captures and on 6 of 11 held out (mean FLIP lower on both sets); on RDNA2 the
+// default has HBIL's waves per SIMD (14): README, "What the frame lacks".
 #ifndef _SSILVB_EDGE_PLANE
-  #define _SSILVB_EDGE_PLANE 0
+  #define _SSILVB_EDGE_PLANE 1
 #endif
-// 1: where a slice leaves the screen, that plane occludes AO too, the part of it inside the AO radius, at every
-// feature level and in both representations (SSILVB_VisibilityBeyondAO) | 0 (default): AO keeps what its samples found.
+// 1 (default): where a slice leaves the screen, that plane occludes AO too, the part of it inside the AO radius, at
+// every feature level and in both representations (SSILVB_VisibilityBeyondAO) | 0: AO keeps what its samples
+// found. AO error fell on all 11 held-out scenes and all but five bundled captures (by at most 0.8 % there); the
+// frame follows the light plane's, with which it is the default: README, "The same plane for AO".
 #ifndef _SSILVB_EDGE_PLANE_AO
-  #define _SSILVB_EDGE_PLANE_AO 0
+  #define _SSILVB_EDGE_PLANE_AO 1
 #endif
 // Indirect light's own denoising kernel (SSILVB.fx, PS_IndirectRows): taps on each side, in slice texels, and its
 // Gaussian's sigma in pixels; 0 taps: the 5 x 5 kernel of AO alone (before). On the 18 bench captures its design
