@@ -405,18 +405,22 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 }
 
 // The directions from a to b of the slice plane (along V and ortho, from the pixel), the continuation beyond the
-// screen of the surface at its edge inside the AO radius (SSILVB_EdgePlane, _SSILVB_EDGE_PLANE_AO): occluded for AO.
-// a is the edge sample `smp` itself unless `entered` (the line enters the radius's circle beyond it); a direction on
-// the other side of V is cut at V.
+// screen of the surface at its edge inside the AO radius (SSILVB_EdgePlane, _SSILVB_EDGE_PLANE_AO): occluded for AO,
+// and for directional ambient where `ambient` (a constant): not where the plane for light runs, which occludes the
+// directional ambient of its whole line and lights what it occludes, so that the composite takes from the ambient
+// light exactly where it gives the plane's light back (tests/shaders/test_lighting.py). a is the edge sample `smp`
+// itself unless `entered` (the line enters the radius's circle beyond it); a direction on the other side of V is cut
+// at V.
 void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
-                               float2 a, float2 b, bool entered)
+                               float2 a, float2 b, bool entered, bool ambient)
 {
     float xa = SSILVB_SideCosV(a, smp.side);
     float xb = SSILVB_SideCosV(b, smp.side);
     float ua = entered ? SSILVB_SectorCoordView(v, s, xa) : SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side);
     float ub = SSILVB_SectorCoordView(v, s, xb);
     uint bits = SSILVB_SectorMask(min(ua, ub), max(ua, ub), prm.cover);
-    v.mask |= bits;
+    if (ambient)
+        v.mask |= bits;
     v.aoMask |= bits;
 }
 

@@ -130,15 +130,19 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 }
 
 // The same for AO (SSILVB/Bitmask.fxh's SSILVB_VisibilityBeyondAO): the AO horizon rises to the higher of the two
-// directions (the edge sample's own rose it already where a is the sample).
+// directions (the edge sample's own rose it already where a is the sample), and where `ambient` the ambient horizon
+// too.
 void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
-                               float2 a, float2 b, bool entered)
+                               float2 a, float2 b, bool entered, bool ambient)
 {
     float xa = SSILVB_SideCosV(a, smp.side);
     float xb = SSILVB_SideCosV(b, smp.side);
     float t = smp.side * SSILVB_FastAcos(max(xb, entered ? xa : -1.0));
     if (smp.side > 0.0) v.aoPos = min(v.aoPos, t); else v.aoNeg = max(v.aoNeg, t);
-    if (smp.side > 0.0) v.hPos = min(v.hPos, t); else v.hNeg = max(v.hNeg, t);
+    if (ambient)
+    {
+        if (smp.side > 0.0) v.hPos = min(v.hPos, t); else v.hNeg = max(v.hNeg, t);
+    }
 }
 
 bool SSILVB_VisibilityFull(SSILVB_Visibility v)

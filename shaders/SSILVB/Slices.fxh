@@ -256,7 +256,7 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
             if (disc > 0.0 && t1 > 0.0)
             {
                 float t0 = max(-qd - sqrt(disc), 0.0);
-                SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * dn, Q + t1 * dn, t0 > 0.0);
+                SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * dn, Q + t1 * dn, t0 > 0.0, !_SSILVB_EDGE_PLANE_LIGHT);
             }
 #endif
         }

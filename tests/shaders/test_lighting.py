@@ -112,28 +112,36 @@ def test_indirect_light_is_normalised(gpu):
     """Where every occluder presents radiance L and faces the pixel, each occluded share of the cosine-weighted
     hemisphere brings exactly its share of L: indirect = L (1 - AO) per pixel, before denoising, and a fully
     lit hemisphere gives L (normalised irradiance E / pi), not 2/pi L: the sectors have equal cosine-weighted
-    measure. With an indirect radius beyond the AO radius the same holds against the occlusion within the
-    indirect radius (the directional ambient's unoccluded share, constant source): what the accurate composite
-    takes from the ambient light in a direction is exactly what it gives back there."""
+    measure. It holds against the directional ambient's unoccluded share (constant source), the occlusion the
+    accurate composite takes ambient light by: what it takes in a direction is exactly what it gives back there,
+    within the AO radius (no far steps) and with an indirect radius beyond it. Where a slice leaves the screen the
+    plane beyond the edge occludes and lights the directions to its whole line, and AO only those inside the AO
+    radius (_SSILVB_EDGE_PLANE and _SSILVB_EDGE_PLANE_AO, both the default); without the planes AO equals it within
+    the AO radius."""
     L = 0.5
     cap, hit = uniform_capture("groove", L)
     surface = np.isfinite(hit.z)[2:-2, 2:-2]  # the outermost pixels see too little to hold it
-    for radius in ("0.05", "4"):  # at most the AO radius: no far steps; the default beyond it
+    for radius, planes in (("0.05", "1"), ("4", "1"), ("0.05", "0")):  # no far steps; the default beyond the AO radius
         res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
+                         defines={"_SSILVB_EDGE_PLANE": planes, "_SSILVB_EDGE_PLANE_AO": planes},
                          uniforms={"SSILVB_Quality": "2", "SSILVB_Thickness": "10", "SSILVB_IndirectRadius": radius})
         s = res.outputs["SSILVB_SlicesTex"][2:-2, 2:-2]
-        vis = res.outputs["SSILVB_SlicesAmbientTex"][2:-2, 2:-2, 0] if radius == "4" else s[..., 3]
+        vis = res.outputs["SSILVB_SlicesAmbientTex"][2:-2, 2:-2, 0]
         gi, open_ = s[..., 0][surface], vis[surface]
         err = np.abs(gi - L * (1 - open_))
-        assert err.max() < 2e-3, f"indirect radius {radius}: {err.max():.4f}"
+        assert err.max() < 2e-3, f"indirect radius {radius}, planes {planes}: {err.max():.4f}"
         assert (1 - open_).max() > 0.3  # the groove does occlude: the test is not vacuous
+        ao = s[..., 3][surface]
+        if planes == "0":  # without the planes, within the AO radius, AO is that occlusion
+            assert np.abs(ao - open_).max() < 2e-3
         if radius == "0.05":
-            # Against the ray-cast reference: the bounce from the groove's walls is L times the occluded fraction.
+            # Against the ray-cast reference (AO within the AO radius): the bounce from the groove's walls is L times
+            # the occluded fraction.
             ys, xs, ref = reference_ao("groove", hit, min_z=2.5)
             denoised = res.outputs["SSILVB_DenoisedTex"][..., 0][ys, xs]
-            assert np.abs(denoised - L * (1 - ref)).mean() < 0.035 * L / 0.5
+            assert np.abs(denoised - L * (1 - ref)).mean() < 0.035 * L / 0.5, planes
         else:  # the wider radius finds more of the groove: more light than within the AO radius
-            assert (1 - open_).mean() > (1 - s[..., 3][surface]).mean() + 0.01
+            assert (1 - open_).mean() > (1 - ao).mean() + 0.01
 
 
 @pytest.mark.parametrize("name", ["demo-room", "holdout-atrium", "colour-room"])
@@ -246,11 +254,13 @@ def test_sample_classes_debug(gpu):
 @pytest.mark.parametrize("effect, value", [(SSILVB, "1"), (HBIL, "1"), (SSILVB, "2")],
                          ids=["ssilvb", "hbil", "ssilvb-end"])
 def test_the_plane_beyond_the_screens_edge(gpu, effect, value):
-    """_SSILVB_EDGE_PLANE 1 (and 2, also where a side's march ends): an open plane's continuation beyond the screen
-    is the pixel's own tangent plane, so it occludes and lights nothing; on the floor-and-wall groove, whose planes
-    run out of the frame, AO is untouched (bit for bit), directional ambient takes more occlusion, and indirect
-    light comes closer to the Mitsuba reference, which counts the bounce of the off-screen floor and wall."""
-    plane = {"_SSILVB_EDGE_PLANE": value}
+    """_SSILVB_EDGE_PLANE 1 (the default; here without the plane for AO) and 2 (also where a side's march ends): an
+    open plane's continuation beyond the screen is the pixel's own tangent plane, so it occludes and lights
+    nothing; on the floor-and-wall groove, whose planes run out of the frame, AO is untouched (bit for bit),
+    directional ambient takes more occlusion, and indirect light comes closer to the Mitsuba reference, which
+    counts the bounce of the off-screen floor and wall."""
+    plane = {"_SSILVB_EDGE_PLANE": value, "_SSILVB_EDGE_PLANE_AO": "0"}  # the plane for light alone
+    without = {"_SSILVB_EDGE_PLANE": "0", "_SSILVB_EDGE_PLANE_AO": "0"}
     for scene in ("plane-facing", "plane-open"):
         cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
         res = run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=plane)
@@ -260,7 +270,7 @@ def test_the_plane_beyond_the_screens_edge(gpu, effect, value):
         assert np.abs(res.result("indirect")).max() < 1e-3
     from harness.metrics import relative_errors
     cap = load_capture(REPO / "captures" / "groove")
-    base, edge = (run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=d) for d in ({}, plane))
+    base, edge = (run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=d) for d in (without, plane))
     assert np.array_equal(ao_of(base), ao_of(edge))
     amb = [r.outputs[r.declared["ao"][0].replace("DenoisedTex", "DenoisedAmbientTex")][..., :3].mean()
            for r in (base, edge)]
@@ -273,13 +283,15 @@ def test_the_plane_beyond_the_screens_edge(gpu, effect, value):
 @pytest.mark.parametrize("effect, features", [(SSILVB, "0"), (GTAO, "0"), (SSILVB, "2")],
                          ids=["ssilvb-ao", "gtao", "ssilvb-default"])
 def test_the_plane_beyond_the_screens_edge_for_ao(gpu, effect, features):
-    """_SSILVB_EDGE_PLANE_AO 1: an open plane's continuation beyond the screen occludes nothing (AO >= 0.99); on the
-    groove, whose floor and wall run out of the frame, the part of their planes inside the AO radius occludes what
-    the ray-cast reference's off-screen floor and wall occlude: AO MAE at Medium falls by a fifth or more (measured
-    0.0490 -> 0.0328 for the bitmask alone, 0.0457 -> 0.0291 for GTAO, 0.0465 -> 0.0303 at default features)."""
+    """_SSILVB_EDGE_PLANE_AO 1 (the default; here without the plane for light): an open plane's continuation
+    beyond the screen occludes nothing (AO >= 0.99); on the groove, whose floor and wall run out of the frame, the
+    part of their planes inside the AO radius occludes what the ray-cast reference's off-screen floor and wall
+    occlude: AO MAE at Medium falls by a fifth or more (measured 0.0490 -> 0.0328 for the bitmask alone, 0.0457 ->
+    0.0291 for GTAO, 0.0465 -> 0.0303 at default features)."""
     from harness.metrics import ao_errors
     medium = {"SSILVB_Quality": "1"}
-    plane = {"SSILVB_FEATURES": features, "_SSILVB_EDGE_PLANE_AO": "1"}
+    plane = {"SSILVB_FEATURES": features, "_SSILVB_EDGE_PLANE_AO": "1", "_SSILVB_EDGE_PLANE": "0"}
+    without = {**plane, "_SSILVB_EDGE_PLANE_AO": "0"}
     for scene in ("plane-facing", "plane-open"):
         cap, hit = synthetic_capture(scene, W, H, 60.0, "reversed")
         ao = ao_of(run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=plane, uniforms=medium))
@@ -287,5 +299,5 @@ def test_the_plane_beyond_the_screens_edge_for_ao(gpu, effect, features):
         assert ao[2:-2, 2:-2][surface].min() >= 0.99, f"{scene}: AO {ao[2:-2, 2:-2][surface].min():.4f}"
     cap = load_capture(REPO / "captures" / "groove")
     base, edge = (ao_errors(ao_of(run_effect(cap, effect, device=gpu, repeat=1, warmup=0, defines=d, uniforms=medium)),
-                            cap.references["ao"])["ao_mae"] for d in ({"SSILVB_FEATURES": features}, plane))
+                            cap.references["ao"])["ao_mae"] for d in (without, plane))
     assert edge < 0.8 * base, (base, edge)
