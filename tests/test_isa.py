@@ -90,18 +90,20 @@ def test_an_unknown_family_is_refused():
 # the bitmask's faces in the order that frees registers (a scheduling change for ACO, bit-identical), 177 / 151 and
 # 191 / 157 = 1.22 (HBIL lost one too), AO 138 / 108 and 147 / 111; with the planes beyond the screen's edge the
 # default (every representation takes them: the edge sample's coordinates are kept through the march for light),
-# 179 / 153 = 1.17 and 195 / 162 = 1.20, AO 139 / 109 and 148 / 112.
+# 179 / 153 = 1.17 and 195 / 162 = 1.20, AO 139 / 109 and 148 / 112; with the plane's line cut at the tangent plane
+# rather than skipped below it, 181 / 153 = 1.18 and 197 / 162 = 1.22.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.18},
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.19},
           "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.22}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 179}, "vega10": {"ao-medium": 148, "medium": 195}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 181}, "vega10": {"ao-medium": 148, "medium": 197}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V
 # were made again per slice to free the march's registers, 293 and 297 before the light was summed per sample),
 # where the directional ambient's per-slice bisection made it 891 and its lookups from the direction alone 459;
-# 273 and 271 since the ambient's two ways both end at the function's end.
-SLICE_BODY_VALU = {"navi21": {"medium": 273}, "vega10": {"medium": 271}}
+# 273 and 271 since the ambient's two ways both end at the function's end (272 on vega10 with the planes beyond the
+# screen's edge, their line cut at the tangent plane).
+SLICE_BODY_VALU = {"navi21": {"medium": 273}, "vega10": {"medium": 272}}
 # Waves per SIMD of the slice pass, as measured: not below today's, and at least the baseline's in the same call (the
 # issue's target). Today navi21 AO 40 VGPRs and 24 waves (GTAO 40, 24), the default 64 and 16 (HBIL 72, 14); vega10
 # AO 36 and 7 (GTAO 36, 7), the default 68 and 3 (HBIL 72, 3). (On vega10 AO alone was a wave behind GTAO, 40 VGPRs

@@ -118,9 +118,11 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 // direction D of the slice plane (along V and ortho; cut at V), lighting the arc it adds, as a sample would (AO keeps
 // its own horizons). A D below the tangent plane lies beyond the hemisphere's edge, where no horizon rises.
 float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
-                              float2 D)
+                              float2 D, bool towardV)
 {
-    float x = SSILVB_SideCosV(D, smp.side);
+    // Cut at V only where the line turns towards V (SSILVB/Bitmask.fxh's SSILVB_VisibilityBeyond); turning away from
+    // it, a D below the tangent plane stays below the horizon
+    float x = towardV ? SSILVB_SideCosV(D, smp.side) : D.x * rsqrt(max(dot(D, D), 1e-20));
     float tD = smp.side * SSILVB_FastAcos(x);
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     if (smp.side > 0.0 ? tD >= v.hPos : tD <= v.hNeg)

@@ -191,6 +191,9 @@ void SSILVB_Gather(inout SSILVB_Visibility vis, inout float3 gi, inout float3 sp
 #endif
 
 #if _SSILVB_EDGE_PLANE_ON
+// The plane beyond the edge is taken where its line crosses the eye's ray through the edge sample at more than a
+// degree: sin^2(1 degree) (SSILVB_EdgePlane).
+static const float SSILVB_EDGE_PLANE_MIN_SIN2 = 3.046e-4;
 // Where a side leaves the screen, the surface at the screen's edge goes on beyond it: a floor under the camera, a
 // wall beside it. Its plane (the sample's position and normal) cut by the slice is a line, and the directions from
 // the pixel to that line's part off screen run from the sample's own direction to the line's own: those are taken
@@ -204,12 +207,12 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
                       SSILVB_Params prm, float2 suv, float dist, float sgn, float w)
 {
     SSILVB_Sample smp = SSILVB_MakeSample(px, prm, suv, 0.0, dist, sgn);
-    // A surface, not the sky, within ten indirect radii, above the pixel's tangent plane (tested before the normal
-    // is read), and its front facing the pixel. (Where D falls below the tangent plane, what the plane hides lies
-    // below the sample, which lights down to the edge already: the representation leaves it.) Nested branches, not
-    // early returns: with a return, the compiler held the visibility's state of the way not taken through the march.
+    // A surface, not the sky, within ten indirect radii, and its front facing the pixel; with light also below the
+    // pixel's tangent plane (the line may rise through it: SSILVB_VisibilityBeyond), for AO alone above it (tested
+    // before the normal is read). Nested branches, not early returns: with a return, the compiler held the
+    // visibility's state of the way not taken through the march.
 #if _SSILVB_EDGE_PLANE_LIGHT
-    bool surface = !SSILVB_IsSky(smp.position.z, prm.nearPlane) && smp.d2 <= 100.0 * prm.giRadius2 && smp.dN > 0.0;
+    bool surface = !SSILVB_IsSky(smp.position.z, prm.nearPlane) && smp.d2 <= 100.0 * prm.giRadius2;
 #else
     // (The plane for AO alone: the sky lies beyond ten AO radii; its test's threshold held a register through the
     // march)
@@ -239,26 +242,38 @@ void SSILVB_EdgePlane(inout SSILVB_Visibility vis, inout float3 gi, SSILVB_Slice
             float q = (dot(smp.delta.xy, d) * pp + smp.dV * pd * lenP) * k;
 #endif
             // Off screen is the far side of the line from the eye through Q from the pixel: D must cross it away
-            // from P. (Its sign by ((dV - |P|) a + q b) q, taken over |P|.)
-            float2 D = ((smp.dV * px.invLen - 1.0) * a + (q * px.invLen) * b) * q > 0.0 ? float2(b, -a) : float2(-b, a);
+            // from P. (Its sign by ((dV - |P|) a + q b) q, taken over |P|: the cross product of Q - O and (-b, a).)
+            // Where the line runs within a degree of the eye's ray through Q (a surface seen edge-on from the eye),
+            // that sign is rounding, and which half of the line lies off screen is not known: skipped.
+            float ex = smp.dV * px.invLen - 1.0, ey = q * px.invLen, cr = ex * a + ey * b;
 #if _SSILVB_EDGE_PLANE_LIGHT
-            // Light first: its newly lit sectors are those no sample occluded (without the mask of lit sectors)
-            float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D);
-            gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
+            [branch] if (cr * cr > SSILVB_EDGE_PLANE_MIN_SIN2 * (a * a + b * b) * (ex * ex + ey * ey))
+#else
+            // (The plane for AO alone keeps every line: its AO was as stable without the test, with a register less)
+#endif
+            {
+                float2 D = cr * q > 0.0 ? float2(b, -a) : float2(-b, a);
+#if _SSILVB_EDGE_PLANE_LIGHT
+                // Light first: its newly lit sectors are those no sample occluded (without the mask of lit sectors).
+                // Whether the line's points turn towards V from the sample's direction: the sign of Q x D.
+                float light = SSILVB_VisibilityBeyond(vis, s, smp, prm, D, (smp.dV * D.y - q * D.x) * sgn < 0.0);
+                gi += (w * light) * SSILVB_FetchRadiance(suv, SSILVB_RadianceLod(dist));
 #endif
 #if _SSILVB_EDGE_PLANE_AO
-            // AO: the part of the line Q + t D, t >= 0, inside the AO radius's circle (|X|^2 = R^2 in the slice
-            // plane), from where it enters (Q itself where Q is inside) to where it leaves. Only what lies within the
-            // radius occludes AO, as the samples on screen do.
-            float2 Q = float2(smp.dV, q), dn = D * rsqrt(max(dot(D, D), 1e-20));
-            float qd = dot(Q, dn), disc = qd * qd - dot(Q, Q) + prm.radius2;
-            float t1 = sqrt(max(disc, 0.0)) - qd;
-            if (disc > 0.0 && t1 > 0.0)
-            {
-                float t0 = max(-qd - sqrt(disc), 0.0);
-                SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * dn, Q + t1 * dn, t0 > 0.0, !_SSILVB_EDGE_PLANE_LIGHT);
-            }
+                // AO: the part of the line Q + t D, t >= 0, inside the AO radius's circle (|X|^2 = R^2 in the
+                // slice plane), from where it enters (Q itself where Q is inside) to where it leaves. Only what lies
+                // within the radius occludes AO, as the samples on screen do.
+                float2 Q = float2(smp.dV, q), dn = D * rsqrt(max(dot(D, D), 1e-20));
+                float qd = dot(Q, dn), disc = qd * qd - dot(Q, Q) + prm.radius2;
+                float t1 = sqrt(max(disc, 0.0)) - qd;
+                if (disc > 0.0 && t1 > 0.0)
+                {
+                    float t0 = max(-qd - sqrt(disc), 0.0);
+                    SSILVB_VisibilityBeyondAO(vis, s, smp, prm, Q + t0 * dn, Q + t1 * dn, t0 > 0.0,
+                                              !_SSILVB_EDGE_PLANE_LIGHT);
+                }
 #endif
+            }
         }
     }
 }
