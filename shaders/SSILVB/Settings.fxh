@@ -149,16 +149,16 @@
 // 1 (default): where a slice leaves the screen, the surface at the screen's edge is taken to go on beyond it, as a
 // plane (SSILVB_EdgePlane): the directions to its continuation are occluded for directional ambient and lit with
 // its radiance | 2: the same also where a side's march ends on screen, with its last sample | 0: only what the
-// samples on screen found. At 1 indirect light came closer to the truth on every capture measured but one (equal),
-// the frame on 19 of the 26 bundled captures and on 6 of 11 held out (mean FLIP lower on both sets); on RDNA2 the
-// default has HBIL's waves per SIMD (14): README, "What the frame lacks".
+// samples on screen found. With both planes, indirect light came closer to the truth on 25 of the 26 bundled
+// captures and all 14 held-out scenes, the frame on 19 and 8 (mean final FLIP lower on both sets); on RDNA2 the
+// default has HBIL's waves per SIMD (14): README, "Both planes, the default".
 #ifndef _SSILVB_EDGE_PLANE
   #define _SSILVB_EDGE_PLANE 1
 #endif
 // 1 (default): where a slice leaves the screen, that plane occludes AO too, the part of it inside the AO radius, at
 // every feature level and in both representations (SSILVB_VisibilityBeyondAO) | 0: AO keeps what its samples
-// found. AO error fell on all 11 held-out scenes and all but five bundled captures (by at most 0.8 % there); the
-// frame follows the light plane's, with which it is the default: README, "The same plane for AO".
+// found. With the plane for light, AO error fell on all 14 held-out scenes and 20 of the 26 bundled captures
+// (higher by at most 1.1 % on five, by 9 % on pole's 0.0022): README, "Both planes, the default".
 #ifndef _SSILVB_EDGE_PLANE_AO
   #define _SSILVB_EDGE_PLANE_AO 1
 #endif
