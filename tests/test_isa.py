@@ -111,7 +111,7 @@ SLICE_BODY_VALU = {"navi21": {"medium": 273}, "vega10": {"medium": 272}}
 # slice's weight was made after the march; on navi21 the default 80 and 12 until the ambient's early returns went,
 # and 88 and 10 with the mask of lit sectors until the light was summed per sample.) With the planes beyond the
 # screen's edge as the default, in every representation: navi21 AO 40 and 24 (GTAO 48, 20), the default 72 and 14
-# (HBIL 72, 14); vega10 AO 40 and 6 (GTAO 40, 6), the default 72 and 3 (HBIL 76, 3).
+# (HBIL 72, 14); vega10 AO 40 and 6 (GTAO 40, 6), the default 68 and 3 (HBIL 76, 3).
 MIN_WAVES = {"navi21": {"ao-medium": 24, "medium": 14}, "vega10": {"ao-medium": 6, "medium": 3}}
 WAVES_OF_BASELINE = {"navi21": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")],
                      "vega10": [("ao-medium", "gtao-medium"), ("medium", "hbil-medium")]}

@@ -386,6 +386,13 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     return newBits != 0u;
 }
 
+// The sector coordinate of the front face of `smp`, the sample at the screen's edge, cut at the tangent plane (a
+// sample below it starts there).
+float SSILVB_SectorCoordEdge(SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp)
+{
+    return smp.dN > 0.0 ? SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side) : SSILVB_SideEdge(smp.side);
+}
+
 // The directions from the front face of `smp`, the sample at the screen's edge, to direction D of the slice plane
 // (along V and ortho), which its surface's continuation beyond the screen occludes (SSILVB_EdgePlane): occluded
 // for directional ambient and lit, not for AO. Returns the newly lit share (the weight of the sample's radiance).
@@ -394,15 +401,15 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
 // or, where D lies below the tangent plane, at the tangent plane, which the line crosses. (A test that skipped every
 // D below the tangent plane took all the sectors between the sample and the tangent plane for a D just above it and
 // none for one just below, on either side of V: replacing the fast acos by the library's moved lamp-room's
-// directional ambient by up to 0.49 on 7 % of its pixels.) A sample below the tangent plane starts at it.
+// directional ambient by up to 0.49 on 7 % of its pixels.)
 float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Sample smp, SSILVB_Params prm,
                               float2 D, bool towardV)
 {
     // D above the tangent plane: D . (cos n, sin n) > 0, by the side's factors (kCos = -side sideB), which are held
     bool above = D.x * (-smp.side * v.sideB) + D.y * s.kSin > 0.0;
-    float x = towardV ? SSILVB_SideCosV(D, smp.side) : D.x * rsqrt(max(dot(D, D), 1e-20));
+    float x = towardV ? SSILVB_SideCosV(D, smp.side) : SSILVB_CosV(D);
     float uD = towardV || above ? SSILVB_SectorCoordView(v, s, x) : SSILVB_SideEdge(smp.side);
-    float uF = smp.dN > 0.0 ? SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side) : SSILVB_SideEdge(smp.side);
+    float uF = SSILVB_SectorCoordEdge(v, s, smp);
     uint bits = SSILVB_SectorMask(min(uF, uD), max(uF, uD), prm.cover);
     uint newBits = SSILVB_NewlyLit(v, bits);
     v.mask |= bits;
@@ -421,8 +428,7 @@ void SSILVB_VisibilityBeyondAO(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB
 {
     float xa = SSILVB_SideCosV(a, smp.side);
     float xb = SSILVB_SideCosV(b, smp.side);
-    float ua = entered ? SSILVB_SectorCoordView(v, s, xa)
-                       : smp.dN > 0.0 ? SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side) : SSILVB_SideEdge(smp.side);
+    float ua = entered ? SSILVB_SectorCoordView(v, s, xa) : SSILVB_SectorCoordEdge(v, s, smp);
     float ub = SSILVB_SectorCoordView(v, s, xb);
     uint bits = SSILVB_SectorMask(min(ua, ub), max(ua, ub), prm.cover);
     if (ambient)

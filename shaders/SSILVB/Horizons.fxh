@@ -122,7 +122,7 @@ float SSILVB_VisibilityBeyond(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_
 {
     // Cut at V only where the line turns towards V (SSILVB/Bitmask.fxh's SSILVB_VisibilityBeyond); turning away from
     // it, a D below the tangent plane stays below the horizon
-    float x = towardV ? SSILVB_SideCosV(D, smp.side) : D.x * rsqrt(max(dot(D, D), 1e-20));
+    float x = towardV ? SSILVB_SideCosV(D, smp.side) : SSILVB_CosV(D);
     float tD = smp.side * SSILVB_FastAcos(x);
     float old = smp.side > 0.0 ? v.hPos : v.hNeg;
     if (smp.side > 0.0 ? tD >= v.hPos : tD <= v.hNeg)

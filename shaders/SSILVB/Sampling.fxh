@@ -106,12 +106,17 @@ struct SSILVB_Slice
     float kSin;       // 0.5 sin n / M
 };
 
-// The cosine from V of direction X of the slice plane (coordinates along V and ortho), for a side's directions: X on
-// the other side of V is cut at V (cosine 1). The representations' directions beyond the screen's edge
-// (SSILVB_VisibilityBeyond, SSILVB_VisibilityBeyondAO) take it.
+// The cosine from V of direction X of the slice plane (coordinates along V and ortho).
+float SSILVB_CosV(float2 X)
+{
+    return X.x * rsqrt(max(dot(X, X), 1e-20));
+}
+
+// The same for a side's directions: X on the other side of V is cut at V (cosine 1). The representations'
+// directions beyond the screen's edge (SSILVB_VisibilityBeyond, SSILVB_VisibilityBeyondAO) take it.
 float SSILVB_SideCosV(float2 X, float side)
 {
-    return X.y * side < 0.0 ? 1.0 : X.x * rsqrt(max(dot(X, X), 1e-20));
+    return X.y * side < 0.0 ? 1.0 : SSILVB_CosV(X);
 }
 
 // acos with |error| < 6.8e-5 rad (Abramowitz and Stegun, Handbook of Mathematical Functions, 4.4.45): a

@@ -197,7 +197,8 @@ static const float SSILVB_EDGE_PLANE_MIN_SIN2 = 3.046e-4;
 // Where a side leaves the screen, the surface at the screen's edge goes on beyond it: a floor under the camera, a
 // wall beside it. Its plane (the sample's position and normal) cut by the slice is a line, and the directions from
 // the pixel to that line's part off screen run from the sample's own direction to the line's own: those are taken
-// (for directional ambient and for light, with the sample's radiance; AO keeps what its radius found). Without it
+// for directional ambient and for light, with the sample's radiance (_SSILVB_EDGE_PLANE), and, for AO, the part of
+// the line inside the AO radius (_SSILVB_EDGE_PLANE_AO). Without it
 // the composite removed under half of the ambient light that the truth's walls and floors beyond the screen and
 // the radius take away, and added under half of their bounce (`ssilvb bench`'s frame_removed and frame_added;
 // README, "What the frame lacks"). Once per side, after the march, from the edge sample's coordinates, which the
