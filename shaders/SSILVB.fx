@@ -527,7 +527,11 @@ float2 PS_DepthThickness(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_
         return float2(z, cap);
     float2 tanHalfFov = SSILVB_CameraTanHalfFov();
     float focalPx = 0.5 * BUFFER_HEIGHT / tanHalfFov.y;
-    return float2(z, SSILVB_SurfaceThickness(uv, z, cap, focalPx, tanHalfFov, SSILVB_PixelSize, SSILVB_Thickness));
+    float t = SSILVB_SurfaceThickness(uv, z, cap, focalPx, tanHalfFov, SSILVB_PixelSize, SSILVB_Thickness);
+#if SSILVB_THICKNESS_WIDE_SIGN
+    t = t < cap ? t : -cap; // wider than the cap: negative (SSILVB/Settings.fxh)
+#endif
+    return float2(z, t);
 }
 #endif
 
@@ -807,7 +811,7 @@ float4 PS_Output(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_Target
     if (SSILVB_DebugView == 13)
     {
 #if _SSILVB_THICKNESS_PASS
-        float thick = SSILVB_FetchDepthThickness(uv, 0.0).y / SSILVB_BackCap(SSILVB_Thickness, z);
+        float thick = abs(SSILVB_FetchDepthThickness(uv, 0.0).y) / SSILVB_BackCap(SSILVB_Thickness, z);
         return float4(thick.xxx, 1.0);
 #else
         return float4(1.0, 0.0, 1.0, 1.0); // magenta: compile with _SSILVB_THICKNESS_MODEL 2

@@ -247,7 +247,7 @@ float SSILVB_SampleThickness(SSILVB_Sample smp, SSILVB_Params prm)
 #if _SSILVB_THICKNESS_MODEL == 0
     return prm.thickness;
 #elif _SSILVB_THICKNESS_MODEL == 2
-    return smp.thickness; // its surface's extent across the screen, capped (SSILVB/Thickness.fxh)
+    return abs(smp.thickness); // its surface's extent across the screen, capped (SSILVB/Thickness.fxh)
 #else
     return SSILVB_GrowingThickness(prm.thickness, smp.position.z);
 #endif
@@ -304,6 +304,13 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float dist = smp.dist * prm.continuityPx;
     // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
+    // A nearer sample of a surface wider than the thickness's cap joins at _SSILVB_CONTINUITY_WIDE times the slope:
+    // a face rising towards the camera (a box, a step, a wall at a grazing angle) where the joins pay, and never a
+    // thin object, which the estimate takes as narrower than the cap; a farther sample reaches back past what it
+    // joins to (a floor up to a board above it). The estimate's sign says which (SSILVB_THICKNESS_WIDE_SIGN).
+#if SSILVB_THICKNESS_WIDE_SIGN
+    slope = smp.position.z <= v.prevZ && smp.thickness < 0.0 ? _SSILVB_CONTINUITY_WIDE : slope;
+#endif
     // Joined within the thickness times _SSILVB_THICKNESS_JOIN (at its default 1 this folds away).
 #if _SSILVB_THICKNESS_MODEL == 2 && defined(_SSILVB_BACK_GROWTH)
     // Wide surfaces' back faces lie deeper than the growing model's (_SSILVB_BACK_GROWTH), their joins do not: a wall

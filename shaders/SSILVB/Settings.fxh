@@ -79,6 +79,14 @@
 #ifndef _SSILVB_CONTINUITY_RECEDING
   #define _SSILVB_CONTINUITY_RECEDING 1.0
 #endif
+// A sample nearer than the one before it, on a surface wider than the thickness's cap (both pairs of the
+// DepthThickness pass's lines found no fall within it: a wall, a floor, a solid box, a step), joins at this many times
+// SSILVB_Continuity's slope (SSILVB_VisibilityAdd): such faces rising towards the camera, seen at a grazing angle,
+// change depth by more than three times their lateral step between sparse samples; a thin object, narrower than the
+// cap, joins at the slope alone. 1: the slope alone everywhere (`<q>-continuity-wide` measures 2).
+#ifndef _SSILVB_CONTINUITY_WIDE
+  #define _SSILVB_CONTINUITY_WIDE 1.0
+#endif
 
 // An experiment, AO alone (SSILVB_FEATURES 0), off by default (README, "Where the radius ends between samples").
 // 1: the first sample beyond the search sphere, after one inside it that occluded, occludes the part of the line
@@ -140,6 +148,10 @@
 #ifndef _SSILVB_DEPTH_FILTER
   #define _SSILVB_DEPTH_FILTER 1
 #endif
+// The DepthThickness pass marks a surface wider than the thickness's cap by a negative thickness, so that the one
+// fetch a sample makes says both (_SSILVB_CONTINUITY_WIDE); the box-filtered mips (_SSILVB_DEPTH_FILTER 0) would
+// average the signs, and there no mark is made.
+#define SSILVB_THICKNESS_WIDE_SIGN (_SSILVB_THICKNESS_PASS && _SSILVB_DEPTH_FILTER == 1)
 // 1 (default): where a slice leaves the screen, one last sample at the screen's edge (the surface there is
 // known; AO near the borders was too bright) | 0: the side ends at the last sample on screen. README, "Where a
 // slice leaves the screen".
