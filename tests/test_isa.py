@@ -91,11 +91,14 @@ def test_an_unknown_family_is_refused():
 # 191 / 157 = 1.22 (HBIL lost one too), AO 138 / 108 and 147 / 111; with the planes beyond the screen's edge the
 # default (every representation takes them: the edge sample's coordinates are kept through the march for light),
 # 179 / 153 = 1.17 and 195 / 162 = 1.20, AO 139 / 109 and 148 / 112; with the plane's line cut at the tangent plane
-# rather than skipped below it, 181 / 153 = 1.18 and 197 / 162 = 1.22.
+# rather than skipped below it, 181 / 153 = 1.18 and 197 / 162 = 1.22; with wide surfaces' nearer samples joined at
+# 1.5 times the slope (_SSILVB_CONTINUITY_WIDE: the thickness's sign, a compare with the previous depth, a select;
+# GCN moves the 1.5, which is no inline constant there), 185 / 153 = 1.21 and 202 / 162 = 1.25, AO 143 / 109 = 1.31
+# and 153 / 112 = 1.37.
 # Ratios alone would reward making the baselines slower, so the sample loop's own VALU count is bounded too.
-RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.29, ("medium", "hbil-medium"): 1.19},
-          "vega10": {("ao-medium", "gtao-medium"): 1.33, ("medium", "hbil-medium"): 1.22}}
-SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 139, "medium": 181}, "vega10": {"ao-medium": 148, "medium": 197}}
+RATIOS = {"navi21": {("ao-medium", "gtao-medium"): 1.32, ("medium", "hbil-medium"): 1.21},
+          "vega10": {("ao-medium", "gtao-medium"): 1.37, ("medium", "hbil-medium"): 1.25}}
+SAMPLE_LOOP_VALU = {"navi21": {"ao-medium": 143, "medium": 185}, "vega10": {"ao-medium": 153, "medium": 202}}
 # The slice loop's own body (per slice, outside the march) at default features, every ambient source compiled in
 # (the source is a uniform): measured 292 on navi21, 297 on vega10 (289 and 292 before the steps' scale was taken
 # per pixel, which saves 3 VALU per sample and costs these 3 and 5 per slice; 279 and 277 before the normal and V

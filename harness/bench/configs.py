@@ -125,11 +125,16 @@ _FAMILIES = [
     ("ao-<q>-continuity-asym", ("medium", "ultra"), DEFAULT_EFFECT,
      {"SSILVB_FEATURES": "0", "_SSILVB_CONTINUITY_RECEDING": "0.5"}, {"SSILVB_Continuity": "4"},
      "AO only, continuity 4 nearer and 2 farther"),
-    ("<q>-continuity-wide", "all", DEFAULT_EFFECT, {"_SSILVB_CONTINUITY_WIDE": "2"}, {},
-     "a nearer sample joined at twice the continuity's slope where it and the one before are wider than the "
-     "thickness's cap"),
-    ("ao-<q>-continuity-wide", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_CONTINUITY_WIDE": "2"}, {},
-     "AO only, a nearer wide sample joined at twice the slope"),
+    ("<q>-continuity-wide-2", "all", DEFAULT_EFFECT, {"_SSILVB_CONTINUITY_WIDE": "2"}, {},
+     "a nearer sample joined at twice the continuity's slope where it lies on a surface wider than the thickness's "
+     "cap (the default: 1.5 times)"),
+    ("ao-<q>-continuity-wide-2", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_CONTINUITY_WIDE": "2"},
+     {}, "AO only, a nearer wide sample joined at twice the slope (the default: 1.5 times)"),
+    ("<q>-no-continuity-wide", "all", DEFAULT_EFFECT, {"_SSILVB_CONTINUITY_WIDE": "1"}, {},
+     "every sample joined at the continuity's slope alone (the default takes 1.5 times it for a nearer sample on a "
+     "surface wider than the thickness's cap)"),
+    ("ao-<q>-no-continuity-wide", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_CONTINUITY_WIDE": "1"},
+     {}, "AO only, every sample joined at the continuity's slope alone"),
     ("<q>-thickness-growing", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "1"}, {},
      "every sample max(Thickness, 0.1 z) thick (the default takes its surface's extent across the screen where "
      "that is less)"),

@@ -81,11 +81,12 @@
 #endif
 // A sample nearer than the one before it, on a surface wider than the thickness's cap (both pairs of the
 // DepthThickness pass's lines found no fall within it: a wall, a floor, a solid box, a step), joins at this many times
-// SSILVB_Continuity's slope (SSILVB_VisibilityAdd): such faces rising towards the camera, seen at a grazing angle,
-// change depth by more than three times their lateral step between sparse samples; a thin object, narrower than the
-// cap, joins at the slope alone. 1: the slope alone everywhere (`<q>-continuity-wide` measures 2).
+// SSILVB_Continuity's slope (SSILVB_VisibilityAdd): 1.5 (default) | 1: the slope alone everywhere
+// (`<q>-no-continuity-wide`) | 2 (`<q>-continuity-wide-2`: more AO gained on solid rooms, lost on shelves). Such faces, rising towards the camera at a grazing angle, change depth by more than
+// three times their lateral step between sparse samples; a thin object, narrower than the cap, and a farther sample
+// join at the slope alone (README, "Joins of wide surfaces"; 4 VALU per sample on RDNA2).
 #ifndef _SSILVB_CONTINUITY_WIDE
-  #define _SSILVB_CONTINUITY_WIDE 1.0
+  #define _SSILVB_CONTINUITY_WIDE 1.5
 #endif
 
 // An experiment, AO alone (SSILVB_FEATURES 0), off by default (README, "Where the radius ends between samples").

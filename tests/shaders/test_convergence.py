@@ -40,10 +40,12 @@ def test_continuity_taken_apart_by_direction(gpu):
     keep free): samples farther than the one before them join at their own slope. At continuity 4 with farther
     samples at half of it, a solid box's corner darkens as with continuity 4 both ways (AO closer to the reference
     than the default's), and the thin pole is no longer joined to the wall behind it as it is then (README, "The
-    bitmask, and the choices made")."""
+    bitmask, and the choices made"). Measured without the wide surfaces' steeper joins (_SSILVB_CONTINUITY_WIDE 1),
+    which give the box corner what continuity 4 gives it."""
     def ao(name, defines=None, uniforms=None):
         cap = load_capture(REPO / "captures" / name)
-        res = run_effect(cap, defines=defines, uniforms=uniforms, device=gpu, repeat=1, warmup=0)
+        res = run_effect(cap, defines={"_SSILVB_CONTINUITY_WIDE": "1", **(defines or {})}, uniforms=uniforms,
+                         device=gpu, repeat=1, warmup=0)
         return ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"]
 
     asym = ({"_SSILVB_CONTINUITY_RECEDING": "0.5"}, {"SSILVB_Continuity": "4"})
@@ -53,6 +55,27 @@ def test_continuity_taken_apart_by_direction(gpu):
     pole_default, pole_asym = ao("pole"), ao("pole", *asym)
     pole_4 = ao("pole", uniforms={"SSILVB_Continuity": "4"})
     assert pole_asym < 0.6 * pole_4 and pole_asym < pole_default + 0.0005, (pole_default, pole_asym, pole_4)
+
+
+def test_wide_surfaces_join_at_a_steeper_slope(gpu):
+    """_SSILVB_CONTINUITY_WIDE (1.5 by default): a sample nearer than the one before it joins at 1.5 times the
+    continuity's slope where the thickness estimate found its surface wider than the cap. The solid box's corner
+    darkens towards the reference (AO alone at Medium, 320 x 180: measured 0.0241 -> 0.0219), nearly as far as
+    continuity 6 for every sample takes it (0.0216); the thin pole, which continuity 6 joins to the wall behind it
+    (measured 0.0022 -> 0.0138), stays apart (0.0023) (README, "Joins of wide surfaces")."""
+    def ao(name, defines=None, uniforms=None):
+        cap = load_capture(REPO / "captures" / name)
+        res = run_effect(cap, defines={"SSILVB_FEATURES": "0", **(defines or {})},
+                         uniforms={"SSILVB_Quality": "1", **(uniforms or {})}, device=gpu, repeat=1, warmup=0)
+        return ao_errors(res.result("ao"), cap.references["ao"])["ao_mae"]
+
+    slope_alone = {"_SSILVB_CONTINUITY_WIDE": "1"}
+    box_default, box_alone = ao("box-corner"), ao("box-corner", slope_alone)
+    box_6 = ao("box-corner", slope_alone, {"SSILVB_Continuity": "6"})
+    assert box_default < box_alone - 0.0015 and box_default < box_6 + 0.0005, (box_default, box_alone, box_6)
+    pole_default, pole_alone = ao("pole"), ao("pole", slope_alone)
+    pole_6 = ao("pole", slope_alone, {"SSILVB_Continuity": "6"})
+    assert pole_default < pole_alone + 0.0005 and pole_default < 0.3 * pole_6, (pole_default, pole_alone, pole_6)
 
 
 def test_sector_cover_grows_with_the_steps(gpu):

@@ -2,7 +2,8 @@
 as its surface is wide across the screen, where that is less than the growing model's max(Thickness, 0.1 z). A
 pole 0.12 wide and deep is taken as about that thick, the wall behind it and open planes as the cap; and AO then
 stops over-occluding the wall behind the pole, where the growing model darkens it (README, "Thickness from the
-surface's extent")."""
+surface's extent"). A surface wider than the cap is stored with a negative thickness, the mark that lets the slice pass
+join its samples at a steeper slope (_SSILVB_CONTINUITY_WIDE)."""
 from __future__ import annotations
 
 import numpy as np
@@ -28,8 +29,8 @@ def _cap(z: np.ndarray) -> np.ndarray:
 
 def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
     """Pole 0.12 x 0.12 at z = 5, wall at z = 6, 320 x 180 (the pole about 4 pixels wide): on the pole the estimate
-    lies within a factor 1.5 of its width (measured 0.134; the cap is 0.5), on the wall away from the pole it is the
-    cap exactly."""
+    lies within a factor 1.5 of its width (measured 0.134; the cap is 0.5), positive: narrower than the cap; on the wall
+    away from the pole it is the cap exactly, marked as wider than it (negative)."""
     cap, hit = synthetic_capture("pole", 320, 180, 60.0, "reversed")
     res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
     z, t = _thickness(res)
@@ -37,22 +38,26 @@ def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
     inner = (ys > 10) & (ys < 170)
     pole = (hit.object == 1) & inner
     assert pole.sum() > 300
+    assert t[pole].min() > 0.0
     assert 0.08 <= np.median(t[pole]) <= 0.18 and t[pole].max() < 0.5, (np.median(t[pole]), t[pole].max())
     # the pole's edge pixels say the same: no rim of thinner or thicker taps
     assert np.percentile(t[pole], 5) >= 0.06 and np.percentile(t[pole], 95) <= 0.2
     wall = (hit.object == 0) & inner & (np.abs(xs - 160) > 12)
-    np.testing.assert_allclose(t[wall], _cap(z[wall]), rtol=1e-5)
+    np.testing.assert_allclose(-t[wall], _cap(z[wall]), rtol=1e-5)
 
 
 @pytest.mark.parametrize("scene", ["plane-facing", "plane-tilted", "plane-open"])
 def test_open_surfaces_keep_the_cap(gpu, scene):
     """On a plane, facing, tilted or running to the horizon, depth never falls away but at the horizon: every
-    pixel keeps the growing model's thickness, so model 2 changes nothing there."""
+    pixel keeps the growing model's thickness, so model 2 changes nothing there, and is marked as wider than it."""
+    far = 100.0  # synthetic_capture's far plane
     cap, hit = synthetic_capture(scene, 160, 90, 60.0, "reversed")
     res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
     z, t = _thickness(res)
     surface = np.isfinite(hit.z)
-    np.testing.assert_allclose(t[surface], _cap(z[surface]), rtol=1e-5)
+    np.testing.assert_allclose(np.abs(t[surface]), _cap(z[surface]), rtol=1e-5)
+    # marked wide but where the effect reads sky (plane-open's horizon, at the far plane: its cap, unmarked)
+    assert np.all(t[surface & (z < 0.99 * far)] < 0.0)
 
 
 def test_the_wall_behind_a_thin_pole_is_not_over_occluded(gpu):
