@@ -617,7 +617,7 @@ def _add_bench(sub) -> None:
     b = sub.add_parser("bench", help="run time against error for configurations over captures with references")
     b.add_argument("captures", nargs="*",
                    help="capture folders (default: every capture under captures/ with references)")
-    b.add_argument("--configs", nargs="+", metavar="NAME",
+    b.add_argument("--configs", nargs="+", action="extend", metavar="NAME",
                    help="configuration names, ReShadePreset.ini files, or any effect: FILE.fx[@Technique]"
                         "[?Uniform=Value,...][#ao=[1-]Texture.channel][#indirect=Texture.rgb]")
     b.add_argument("--repeat", type=_positive, default=5, help="timed runs per configuration after one warm-up")
@@ -629,7 +629,7 @@ def _add_bench(sub) -> None:
     b.add_argument("--roofline", help="write the slice pass against its fetch-only twin (PNG)")
     b.add_argument("--device", default="auto", choices=["auto", "cpu", "gpu"])
     b.add_argument("--list", action="store_true", help="list the configurations and what each measures, and exit")
-    b.add_argument("--model", nargs="+", metavar="BOARD",
+    b.add_argument("--model", nargs="+", action="extend", metavar="BOARD",
                    help="add modelled GPU milliseconds at 1080p on these boards (ssilvb isa's counts through the "
                         "throughput model; boards: rx6800xt, rx6900xt, steamdeck, rx7900xtx, vega64, rx580)")
     b.set_defaults(func=cmd_bench)
@@ -640,8 +640,8 @@ def _add_tune(sub) -> None:
     t.add_argument("captures", nargs="+", help="capture folders of one game")
     t.add_argument("--budget-ms", type=float, required=True, help="total GPU milliseconds per frame allowed")
     t.add_argument("--out", required=True, help="the ReShadePreset.ini to write")
-    t.add_argument("--configs", nargs="+", metavar="NAME", help="candidates (default: the quality presets, "
-                   "full and half resolution)")
+    t.add_argument("--configs", nargs="+", action="extend", metavar="NAME",
+                   help="candidates (default: the quality presets, full and half resolution)")
     t.add_argument("--repeat", type=_positive, default=3)
     t.add_argument("--objective", choices=["final", "ao"], default="final",
                    help="what to minimise: the final frame's HDR-FLIP against the reference frame (default), or "
@@ -746,14 +746,14 @@ def _add_isa(sub, default_effect: str) -> None:
     i.add_argument("--preset")
     i.add_argument("-D", dest="define", action="append", metavar="NAME=VALUE")
     i.add_argument("--technique")
-    i.add_argument("--configs", nargs="+", metavar="NAME",
+    i.add_argument("--configs", nargs="+", action="extend", metavar="NAME",
                    help="bench configurations (or presets) to compile instead of --effect / -D / --preset")
     i.add_argument("--family", action="append", metavar="CHIP",
                    help=f"GPU family, repeatable: {', '.join(FAMILIES)}, or all (default navi21)")
     i.add_argument("--pass", dest="pass_name", metavar="NAME", help="only this pass")
     i.add_argument("--ratio", action="append", metavar="A/B",
                    help="compare two --configs: sample-loop VALU, registers and waves per pass")
-    i.add_argument("--model", nargs="+", metavar="BOARD",
+    i.add_argument("--model", nargs="+", action="extend", metavar="BOARD",
                    help="modelled milliseconds of each --configs configuration on these boards (harness.isa.model)")
     i.add_argument("--size", default="1920x1080", help="BUFFER_WIDTH x BUFFER_HEIGHT (default 1920x1080)")
     i.add_argument("--json", help="write the figures as JSON")

@@ -297,3 +297,15 @@ def test_an_effect_among_many_others_stages_only_what_it_includes(tmp_path, caps
     assert main(["compile", "--effect", str(tmp_path / "SSILVB.fx"), "--size", "64x32"]) == 0
     assert main(["compile", "--effect", str(tmp_path / "Huge.fx"), "--size", "64x32"]) == 2
     assert "MiB of sources" in capsys.readouterr().err
+
+
+def test_repeated_list_options_add_up():
+    """`--configs` and `--model` given twice take both lists (the README writes `--model rx6800xt --model steamdeck`
+    as often as `--model rx6800xt steamdeck`); before, the second replaced the first."""
+    from harness.cli import build_parser
+    args = build_parser().parse_args(["isa", "--configs", "ao-medium", "--configs", "gtao-medium", "medium",
+                                      "--model", "rx6800xt", "--model", "steamdeck"])
+    assert args.configs == ["ao-medium", "gtao-medium", "medium"] and args.model == ["rx6800xt", "steamdeck"]
+    args = build_parser().parse_args(["bench", "captures/pole", "--configs", "low", "--configs", "high",
+                                      "--model", "vega64", "--model", "rx580"])
+    assert args.configs == ["low", "high"] and args.model == ["vega64", "rx580"]
