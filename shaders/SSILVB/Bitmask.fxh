@@ -305,9 +305,10 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
     // A nearer sample of a surface wider than the thickness's cap joins at _SSILVB_CONTINUITY_WIDE times the slope:
-    // a face rising towards the camera (a box, a step, a wall at a grazing angle) where the joins pay, and never a
-    // thin object, which the estimate takes as narrower than the cap; a farther sample reaches back past what it
-    // joins to (a floor up to a board above it). The estimate's sign says which (SSILVB_THICKNESS_WIDE_SIGN).
+    // a face rising towards the camera (a box, a step, a wall at a grazing angle), where the joins pay, and never a
+    // thin object, which the estimate takes as narrower than the cap. Not a farther one: the wall behind a pole is
+    // wide, and its first sample would join the pole's last (columns' AO error doubled so; README, "Joins of wide
+    // surfaces"). The estimate's sign says which surface is wide (SSILVB_THICKNESS_WIDE_SIGN).
 #if SSILVB_THICKNESS_WIDE_SIGN
     slope = smp.position.z <= v.prevZ && smp.thickness < 0.0 ? _SSILVB_CONTINUITY_WIDE : slope;
 #endif

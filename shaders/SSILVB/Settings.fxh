@@ -82,9 +82,10 @@
 // A sample nearer than the one before it, on a surface wider than the thickness's cap (both pairs of the
 // DepthThickness pass's lines found no fall within it: a wall, a floor, a solid box, a step), joins at this many times
 // SSILVB_Continuity's slope (SSILVB_VisibilityAdd): 1.5 (default) | 1: the slope alone everywhere
-// (`<q>-no-continuity-wide`) | 2 (`<q>-continuity-wide-2`: more AO gained on solid rooms, lost on shelves). Such faces, rising towards the camera at a grazing angle, change depth by more than
-// three times their lateral step between sparse samples; a thin object, narrower than the cap, and a farther sample
-// join at the slope alone (README, "Joins of wide surfaces"; 4 VALU per sample on RDNA2).
+// (`<q>-no-continuity-wide`) | 2 (`<q>-continuity-wide-2`: a little more AO gained on solid rooms, more lost on
+// shelves, and Ultra below dense on stairs-below). Such faces, rising towards the camera at a grazing angle, change
+// depth by more than three times their lateral step between sparse samples; a thin object, narrower than the cap, and
+// a farther sample join at the slope alone (README, "Joins of wide surfaces"; 4 VALU per sample on RDNA2, 5 on GCN).
 #ifndef _SSILVB_CONTINUITY_WIDE
   #define _SSILVB_CONTINUITY_WIDE 1.5
 #endif
