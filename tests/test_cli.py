@@ -300,8 +300,8 @@ def test_an_effect_among_many_others_stages_only_what_it_includes(tmp_path, caps
 
 
 def test_repeated_list_options_add_up():
-    """`--configs` and `--model` given twice take both lists (the README writes `--model rx6800xt --model steamdeck`
-    as often as `--model rx6800xt steamdeck`); before, the second replaced the first."""
+    """`--configs` and `--model` given twice take both lists: `ssilvb isa ... --model rx6800xt --model steamdeck`
+    modelled only the Steam Deck, the second list replacing the first."""
     from harness.cli import build_parser
     args = build_parser().parse_args(["isa", "--configs", "ao-medium", "--configs", "gtao-medium", "medium",
                                       "--model", "rx6800xt", "--model", "steamdeck"])

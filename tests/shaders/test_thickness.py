@@ -50,8 +50,8 @@ def test_a_thin_pole_is_as_thick_as_it_is_wide(gpu):
 def test_open_surfaces_keep_the_cap(gpu, scene):
     """On a plane, facing, tilted or running to the horizon, depth never falls away but at the horizon: every
     pixel keeps the growing model's thickness, so model 2 changes nothing there, and is marked as wider than it."""
-    far = 100.0  # synthetic_capture's far plane
-    cap, hit = synthetic_capture(scene, 160, 90, 60.0, "reversed")
+    far = 100.0
+    cap, hit = synthetic_capture(scene, 160, 90, 60.0, "reversed", far=far)
     res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, defines={"SSILVB_FEATURES": "0", **EXTENT})
     z, t = _thickness(res)
     surface = np.isfinite(hit.z)
