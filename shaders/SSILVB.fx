@@ -527,9 +527,11 @@ float2 PS_DepthThickness(float4 vpos : SV_Position, float2 uv : TEXCOORD0) : SV_
         return float2(z, cap);
     float2 tanHalfFov = SSILVB_CameraTanHalfFov();
     float focalPx = 0.5 * BUFFER_HEIGHT / tanHalfFov.y;
-    float t = SSILVB_SurfaceThickness(uv, z, cap, focalPx, tanHalfFov, SSILVB_PixelSize, SSILVB_Thickness);
+    float width;
+    float t = SSILVB_SurfaceThickness(uv, z, SSILVB_FetchNormal(uv), cap, focalPx, tanHalfFov, SSILVB_PixelSize,
+                                      SSILVB_Thickness, width);
 #if SSILVB_THICKNESS_WIDE_SIGN
-    t = t < cap ? t : -cap; // wider than the cap: negative (SSILVB/Settings.fxh)
+    t = width < cap ? t : -t; // wider than the cap: negative (SSILVB/Settings.fxh)
 #endif
     return float2(z, t);
 }

@@ -135,6 +135,30 @@
 // _SSILVB_THICKNESS_HALF_WIDTH, undefined by default (an experiment): a line whose one side leaves the screen and
 // whose other side falls takes twice that side's half-width, where it said nothing (the cap): a pole's pixels near
 // the screen's top and bottom edges are thin too (`<q>-thickness-back-0.2-half`).
+// With model 2, the side-face bound (SSILVB_SideFaceBound): where a face ends in a fall and its side, perpendicular
+// to it, would turn towards the camera, the frame would show that side for as deep as the object is; so the object
+// is no deeper than the part of it the walk saw and the gap it stepped over, and the thickness (along the view ray)
+// no more than that over |dot(V, n)|. A board seen face-on (a slatted seat, a table top, a shelf seen from above) is
+// taken as thin as its edge shows, where its extent says the cap: 0 (default): the extent alone | 1
+// (`<q>-thickness-sides`): AO converges at dense on the boards where the extent over-darkens what lies under them,
+// but sparse samples miss the thin board, and AO under it is then too bright: worse at Medium and Ultra on the
+// scenes made for it. README, "Boards seen face-on".
+#ifndef _SSILVB_THICKNESS_SIDES
+  #define _SSILVB_THICKNESS_SIDES 0
+#endif
+// Its details: a walk's direction within acos(_SSILVB_SIDE_ALIGN) of the side's motion on screen (along another,
+// the edge it crosses may be one whose side turns away: the end of a box); up to _SSILVB_SIDE_REFINE pixels after
+// the walk's last tap on the surface tapped one by one, for the fall's pixel; the gap taken as its pixels less
+// _SSILVB_SIDE_GAP_OFFSET (the side, unseen, lies anywhere in the gap: half of it on average).
+#ifndef _SSILVB_SIDE_ALIGN
+  #define _SSILVB_SIDE_ALIGN 0.9
+#endif
+#ifndef _SSILVB_SIDE_REFINE
+  #define _SSILVB_SIDE_REFINE 3
+#endif
+#ifndef _SSILVB_SIDE_GAP_OFFSET
+  #define _SSILVB_SIDE_GAP_OFFSET 0.5
+#endif
 // What a far sample (beyond the AO radius: indirect light only) lights: 1 every sector from its front face down
 // to the slice's edge, as a horizon does (default; the sectors its own bitmask leaves open below it look at
 // what it hides, of which the frame shows nothing) | 0 the sectors of its bitmask, as a near sample. Directional

@@ -75,3 +75,28 @@ def test_the_wall_behind_a_thin_pole_is_not_over_occluded(gpu):
                          uniforms={"SSILVB_Quality": "3"})
         err[name] = np.abs(res.result("ao")[ys, xs] - ref)[near_pole].mean()
     assert err["extent"] < 0.5 * err["growing"], err
+
+
+def test_a_board_seen_face_on_is_as_thin_as_its_side_shows(gpu):
+    """A board 3 cm thick, 1.2 m wide and 0.5 m deep, 0.5 m above a floor and seen from above (captures/scenes/
+    board.json, 320 x 180): its top is wider than the cap, so its extent says the cap (0.32 there, about 3 times the
+    0.03 m the view ray crosses inside it, 0.03 / |V.n|). Where its top ends in a fall and its front edge would show
+    on screen if it were thick, the side-face bound (_SSILVB_THICKNESS_SIDES) takes it within a factor 1.6 of that
+    (measured 1.31), still marked as wide; the solid box beside it, whose front face shows, keeps the cap."""
+    cap, hit = synthetic_capture("board", 320, 180, 60.0, "reversed")
+    V = hit.position / np.linalg.norm(hit.position, axis=-1, keepdims=True)
+    crossed = 0.03 / np.abs(np.sum(V * hit.normal, axis=-1)).clip(1e-3)  # the view ray's path inside the board
+    top = (hit.object == 1) & (hit.normal[..., 1] > 0.9)
+    box_top = (hit.object == 2) & (hit.normal[..., 1] > 0.9)
+    assert top.sum() > 300 and box_top.sum() > 300
+    ratio = {}
+    for sides in ("1", "0"):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
+                         defines={"SSILVB_FEATURES": "0", **EXTENT, "_SSILVB_THICKNESS_SIDES": sides})
+        z, t = _thickness(res)
+        ratio[sides] = np.abs(t[top]) / crossed[top]
+        np.testing.assert_allclose(-t[box_top], _cap(z[box_top]), rtol=1e-5)
+        assert np.mean(t[top] < 0.0) > 0.9  # wide: its samples keep the wide joins
+    assert 0.8 <= np.median(ratio["1"]) <= 1.6 and np.percentile(ratio["1"], 90) <= 2.0, np.percentile(ratio["1"],
+                                                                                                    [10, 50, 90])
+    assert np.median(ratio["0"]) >= 2.5  # the extent alone: the cap
