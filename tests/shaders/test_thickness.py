@@ -84,8 +84,8 @@ def test_a_board_seen_face_on_is_as_thin_as_its_side_shows(gpu):
     on screen if it were thick, the side-face bound (_SSILVB_THICKNESS_SIDES) takes it within a factor 1.6 of that
     (measured 1.31), still marked as wide; the solid box beside it, whose front face shows, keeps the cap."""
     cap, hit = synthetic_capture("board", 320, 180, 60.0, "reversed")
-    P = np.where(np.isfinite(hit.position), hit.position, 1.0)  # sky: any direction, unused
-    V = P / np.linalg.norm(P, axis=-1, keepdims=True)
+    P = np.where(np.isfinite(hit.position), hit.position, 0.0)
+    V = P / np.maximum(np.linalg.norm(P, axis=-1, keepdims=True), 1e-9)  # sky: 0, unused
     crossed = 0.03 / np.abs(np.sum(V * hit.normal, axis=-1)).clip(1e-3)  # the view ray's path inside the board
     top = (hit.object == 1) & (hit.normal[..., 1] > 0.9)
     box_top = (hit.object == 2) & (hit.normal[..., 1] > 0.9)
