@@ -137,9 +137,13 @@ _FAMILIES = [
      {}, "AO only, every sample joined at the continuity's slope alone"),
     ("<q>-thickness-sides", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_SIDES": "1"}, {},
      "the thickness bounded, where a surface ends in a fall, by the side face the frame would show (a board seen "
-     "face-on; the default takes the surface's extent alone)"),
+     "face-on), a board's sample as deep as the surface it stands for (the default takes the surface's extent "
+     "alone)"),
     ("ao-<q>-thickness-sides", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_SIDES": "1"},
      {}, "AO only, the thickness bounded by the side face the frame would show"),
+    ("<q>-thickness-sides-no-footprint", "all", DEFAULT_EFFECT,
+     {"_SSILVB_THICKNESS_SIDES": "1", "_SSILVB_SIDE_FOOTPRINT": "0"}, {},
+     "the side-face bound without a board's footprint (a board's sample as deep as the bound alone)"),
     ("<q>-thickness-growing", "all", DEFAULT_EFFECT, {"_SSILVB_THICKNESS_MODEL": "1"}, {},
      "every sample max(Thickness, 0.1 z) thick (the default takes its surface's extent across the screen where "
      "that is less)"),

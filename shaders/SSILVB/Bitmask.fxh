@@ -302,6 +302,19 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // The lateral distance is (smp.dist - v.prevDist) z / focalPx in view units at the sample's depth;
     // distances are kept times continuity / focalPx (prm.continuityPx), so a sample costs no division.
     float dist = smp.dist * prm.continuityPx;
+#if _SSILVB_THICKNESS_SIDES && SSILVB_THICKNESS_WIDE_SIGN
+    // A board seen face-on (wider than the cap, thinner than it by the side-face bound, SSILVB/Thickness.fxh): under
+    // sparse samples one sample may be all that lands on it, and its sliver covers little of what the board hides
+    // from below. Its back face lies as deep as the surface it stands for spans: _SSILVB_SIDE_FOOTPRINT times the
+    // depth a surface receding at the joins' slope spans over the lateral distance from the previous sample (dist
+    // is kept times continuity / focalPx), up to the cap; the joins keep its own thickness (README, "Boards seen face-on"; 8 VALU per sample on RDNA2).
+    float capZ = SSILVB_GrowingThickness(prm.thickness, smp.position.z);
+    bool board = smp.thickness < 0.0 && thickness < 0.999 * capZ;
+    float backThickness = board ? min(capZ, max(thickness, _SSILVB_SIDE_FOOTPRINT * (dist - v.prevDist) *
+                                                           smp.position.z)) : thickness;
+#else
+    float backThickness = thickness;
+#endif
     // A farther sample joins at its own slope (_SSILVB_CONTINUITY_RECEDING; at its default 1 this folds away).
     float slope = smp.position.z > v.prevZ ? _SSILVB_CONTINUITY_RECEDING : 1.0;
     // A nearer sample of a surface wider than the thickness's cap joins at _SSILVB_CONTINUITY_WIDE times the slope:
@@ -331,12 +344,12 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // against 0.0298 at commit 2c84ce5, and this way samples below the tangent plane skip all bitmask work.)
     // b2 needs no guard before its rsqrt: the back face lies on the sample's screen ray, a texel or more off the
     // pixel's, so b2 is at least (z / focalPx)^2, far above what rounding takes away (1 VALU per sample).
-    float b2 = smp.d2 + thickness * (thickness - 2.0 * smp.dV);
+    float b2 = smp.d2 + backThickness * (backThickness - 2.0 * smp.dV);
     // The front face by its elevation, the back face by its angle from V (dot(back - P, V) = dV - thickness), or
     // the edge where it lies below the tangent plane (V lies in the slice: dot(V, N) / projLen = cos n). That
     // test on the elevation, not on the angle, keeps a back face just under an open plane at the edge.
-    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - thickness) * rsqrt(b2));
-    uB = smp.dN < thickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
+    float uB = SSILVB_SectorCoordView(v, s, (smp.dV - backThickness) * rsqrt(b2));
+    uB = smp.dN < backThickness * s.cosN ? SSILVB_SideEdge(smp.side) : uB;
     float uF = SSILVB_SectorCoord(v, s, smp.c, smp.cosV, smp.side); // c in (0, 1] here
 #if _SSILVB_RADIUS_CLIP == 1
     if (smp.crossing)

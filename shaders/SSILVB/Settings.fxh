@@ -159,6 +159,13 @@
 #ifndef _SSILVB_SIDE_GAP_OFFSET
   #define _SSILVB_SIDE_GAP_OFFSET 0.5
 #endif
+// With the bound, a board's sample in the slice pass (SSILVB_VisibilityAdd) stands for the surface between it and the
+// previous sample: its back face as deep as this many times the depth a surface receding at the joins' slope
+// (SSILVB_Continuity) spans over their lateral distance, up to the cap. 1 (with the bound) | 0: the bound alone, and
+// sparse samples miss the board (README, "Boards seen face-on").
+#ifndef _SSILVB_SIDE_FOOTPRINT
+  #define _SSILVB_SIDE_FOOTPRINT 1.0
+#endif
 // What a far sample (beyond the AO radius: indirect light only) lights: 1 every sector from its front face down
 // to the slice's edge, as a horizon does (default; the sectors its own bitmask leaves open below it look at
 // what it hides, of which the frame shows nothing) | 0 the sectors of its bitmask, as a near sample. Directional
