@@ -140,9 +140,10 @@
 // is no deeper than the part of it the walk saw and the gap it stepped over, and the thickness (along the view ray)
 // no more than that over |dot(V, n)|. A board seen face-on (a slatted seat, a table top, a shelf seen from above) is
 // taken as thin as its edge shows, where its extent says the cap: 0 (default): the extent alone | 1
-// (`<q>-thickness-sides`): AO converges at dense on the boards where the extent over-darkens what lies under them,
-// but sparse samples miss the thin board, and AO under it is then too bright: worse at Medium and Ultra on the
-// scenes made for it. README, "Boards seen face-on".
+// (`<q>-thickness-sides`): AO converges at dense on the boards where the extent over-darkens what lies under them;
+// with the footprint below (sparse samples miss a thin board), equal or lower in the mean at every quality over 43
+// scenes at 320 x 180, but worse at Medium and Ultra on the three made for it, and 8 VALU per sample. README,
+// "Boards seen face-on".
 #ifndef _SSILVB_THICKNESS_SIDES
   #define _SSILVB_THICKNESS_SIDES 0
 #endif
