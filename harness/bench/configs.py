@@ -140,7 +140,8 @@ _FAMILIES = [
      "face-on), a board's sample as deep as the surface it stands for (the default takes the surface's extent "
      "alone)"),
     ("ao-<q>-thickness-sides", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_SIDES": "1"},
-     {}, "AO only, the thickness bounded by the side face the frame would show"),
+     {}, "AO only, the thickness bounded by the side face the frame would show, a board's sample as deep as the "
+     "surface it stands for"),
     ("<q>-thickness-sides-no-footprint", "all", DEFAULT_EFFECT,
      {"_SSILVB_THICKNESS_SIDES": "1", "_SSILVB_SIDE_FOOTPRINT": "0"}, {},
      "the side-face bound without a board's footprint (a board's sample as deep as the bound alone)"),

@@ -52,6 +52,12 @@ static const float SSILVB_THICKNESS_FALL_SLOPE = 8.0;
 // Taps per side: steps 1, 2, 3, 5, 8, ... 140 pixels.
 static const int SSILVB_THICKNESS_TAPS = 12;
 
+// The depth step beyond which a tap is off the surface, over `lateral` view units across the screen.
+float SSILVB_FallJump(float thickness, float lateral)
+{
+    return max(thickness, SSILVB_THICKNESS_FALL_SLOPE * lateral);
+}
+
 #if _SSILVB_THICKNESS_SIDES
 // A face that ends in a fall has a side face there (a board's edge, a box's side), taken as perpendicular to it. Where
 // that side turns towards the camera, it shows on screen beyond the edge for as deep as the object is: the walk's taps
@@ -96,8 +102,7 @@ bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float foca
             break; // off screen: unknown
         }
         float zt = SSILVB_FetchViewZ(tuv, 0.0);
-        float lateral = (d - prevD) * len * prevZ / focalPx;
-        float jump = max(thickness, SSILVB_THICKNESS_FALL_SLOPE * lateral);
+        float jump = SSILVB_FallJump(thickness, (d - prevD) * len * prevZ / focalPx);
         if (zt - prevZ > jump)
         {
             fell = true;
@@ -123,7 +128,7 @@ bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float foca
         {
             float2 tuv = uv + dir * ((lastD + 1.0) * pixelSize);
             float zt = SSILVB_FetchViewZ(tuv, 0.0);
-            if (zt - zPrev > max(thickness, SSILVB_THICKNESS_FALL_SLOPE * len * zPrev / focalPx))
+            if (zt - zPrev > SSILVB_FallJump(thickness, len * zPrev / focalPx))
             {
                 d = lastD + 1.0;
                 break;

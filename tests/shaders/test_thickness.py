@@ -82,7 +82,8 @@ def test_a_board_seen_face_on_is_as_thin_as_its_side_shows(gpu):
     board.json, 320 x 180): its top is wider than the cap, so its extent says the cap (0.32 there, about 3 times the
     0.03 m the view ray crosses inside it, 0.03 / |V.n|). Where its top ends in a fall and its front edge would show
     on screen if it were thick, the side-face bound (_SSILVB_THICKNESS_SIDES) takes it within a factor 1.6 of that
-    (measured 1.31), still marked as wide; the solid box beside it, whose front face shows, keeps the cap."""
+    (measured 1.31), still marked as wide; the solid box beside it, whose front face shows, keeps the cap, which it
+    loses at its far end where walks at a slant to the side's motion count too (_SSILVB_SIDE_ALIGN 0)."""
     cap, hit = synthetic_capture("board", 320, 180, 60.0, "reversed")
     P = np.where(np.isfinite(hit.position), hit.position, 0.0)
     V = P / np.maximum(np.linalg.norm(P, axis=-1, keepdims=True), 1e-9)  # sky: 0, unused
@@ -101,3 +102,10 @@ def test_a_board_seen_face_on_is_as_thin_as_its_side_shows(gpu):
     assert 0.8 <= np.median(ratio["1"]) <= 1.6 and np.percentile(ratio["1"], 90) <= 2.0, np.percentile(ratio["1"],
                                                                                                     [10, 50, 90])
     assert np.median(ratio["0"]) >= 2.5  # the extent alone: the cap
+    # Without the walks' alignment with the side's motion on screen, diagonal walks across the box's far end, whose
+    # side turns away, bound it too (measured 14 of its 407 top pixels below the cap)
+    res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0,
+                     defines={"SSILVB_FEATURES": "0", **EXTENT, "_SSILVB_THICKNESS_SIDES": "1",
+                              "_SSILVB_SIDE_ALIGN": "0.0"})
+    z, t = _thickness(res)
+    assert np.sum(np.abs(t[box_top]) < 0.99 * _cap(z[box_top])) >= 5
