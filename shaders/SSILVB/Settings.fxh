@@ -142,8 +142,8 @@
 // taken as thin as its edge shows, where its extent says the cap: 0 (default): the extent alone | 1
 // (`<q>-thickness-sides`): AO converges at dense on the boards where the extent over-darkens what lies under them;
 // with the footprint below (sparse samples miss a thin board), equal or lower in the mean at every quality over 43
-// scenes at 320 x 180, but worse at Medium and Ultra on the three made for it, and 6 VALU per sample. README,
-// "Boards seen face-on".
+// scenes at 320 x 180 and the 26 bench captures at 960 x 540, but worse at Medium and Ultra over the three made for it
+// (holdout-picnic the most, at both sizes), and 6 VALU per sample. README, "Boards seen face-on".
 #ifndef _SSILVB_THICKNESS_SIDES
   #define _SSILVB_THICKNESS_SIDES 0
 #endif
