@@ -109,3 +109,37 @@ def test_a_board_seen_face_on_is_as_thin_as_its_side_shows(gpu):
                               "_SSILVB_SIDE_ALIGN": "0.0"})
     z, t = _thickness(res)
     assert np.sum(np.abs(t[box_top]) < 0.99 * _cap(z[box_top])) >= 5
+
+
+def test_the_floor_beside_a_board_converges_with_the_footprint(gpu):
+    """The floor around the board of the test above (within 0.2 m of its footprint), AO alone against the ray-cast
+    reference within the effect's 1.5 m radius (0.74 there): the default takes the board as thick as the cap and
+    darkens the floor the more samples land on the board (AO MAE there measured 0.039 at Ultra, 0.069 at the bench's
+    dense, 16 x 32); with the side-face bound it converges (0.042, 0.024), but only with the footprint: a board's
+    sample under sparse steps standing for the surface between it and the previous sample (_SSILVB_SIDE_FOOTPRINT;
+    the bound alone misses the board at Ultra, 0.121). README, "Boards seen face-on"."""
+    from harness.bench.configs import builtin
+    from harness.capture import synth
+    cap, hit = synthetic_capture("board", 320, 180, 60.0, "reversed")
+    board = synth.SCENES["board"]()[1]
+    ys, xs = np.mgrid[2:178:2, 2:318:2]
+    P = hit.position[ys, xs]
+    near = ((hit.object[ys, xs] == 0) & (P[..., 0] > board.lo[0] - 0.2) & (P[..., 0] < board.hi[0] + 0.2) &
+            (P[..., 2] > board.lo[2] - 0.2) & (P[..., 2] < board.hi[2] + 0.2))
+    ys, xs = ys[near], xs[near]
+    assert ys.size > 200
+    ref = synth.ambient_occlusion(synth.SCENES["board"](), hit.position[ys, xs], hit.normal[ys, xs], 1.5)
+    configs = builtin()
+
+    def err(quality, **defines):
+        res = run_effect(cap, SSILVB, device=gpu, repeat=1, warmup=0, uniforms=configs[quality].uniforms,
+                         defines={"SSILVB_FEATURES": "0", **EXTENT, **defines})
+        return float(np.abs(res.result("ao")[ys, xs] - ref).mean())
+
+    sides = {"_SSILVB_THICKNESS_SIDES": "1"}
+    default = err("ultra"), err("dense")
+    option = err("ultra", **sides), err("dense", **sides)
+    bound_alone = err("ultra", **sides, _SSILVB_SIDE_FOOTPRINT="0")
+    assert default[1] > default[0] + 0.01, default  # the default over-darkens with more samples
+    assert option[1] <= option[0] + 0.001 and option[1] < 0.5 * default[1], (option, default)
+    assert option[0] < 1.2 * default[0] and option[0] < 0.5 * bound_alone, (option, default, bound_alone)
