@@ -308,10 +308,10 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     // from below. Its back face lies as deep as the surface it stands for spans: _SSILVB_SIDE_FOOTPRINT times the
     // depth a surface receding at the joins' slope spans over the lateral distance from the previous sample (dist
     // is kept times continuity / focalPx), up to the cap; the joins keep its own thickness (README, "Boards seen
-    // face-on"). A wide surface's sample carries the cap exactly (the DepthThickness pass's, from the same depth),
-    // a board's less: the same arithmetic leaves the first as it is, so no test tells them apart (6 VALU per sample
-    // on RDNA2; the test cost 2 more).
-    float capZ = SSILVB_GrowingThickness(prm.thickness, smp.position.z);
+    // face-on"). A wide surface's sample carries the cap exactly (the DepthThickness pass's, SSILVB_BackCap, from the
+    // same depth), a board's less: the same arithmetic leaves the first as it is, so no test tells them apart (6 VALU
+    // per sample on RDNA2; the test cost 2 more).
+    float capZ = SSILVB_BackCap(prm.thickness, smp.position.z);
     float backThickness = smp.thickness < 0.0 ? min(capZ, max(thickness, _SSILVB_SIDE_FOOTPRINT *
                                                               (dist - v.prevDist) * smp.position.z)) : thickness;
 #else
