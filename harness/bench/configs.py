@@ -142,6 +142,11 @@ _FAMILIES = [
     ("ao-<q>-thickness-sides", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_SIDES": "1"},
      {}, "AO only, the thickness bounded by the side face the frame would show, a board's sample as deep as the "
      "surface it stands for"),
+    ("ao-<q>-wide-footprint", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_WIDE_FOOTPRINT": "3"}, {},
+     "AO only, a wide surface's sample as deep as 3 times the depth a surface at the joins' slope spans over its step "
+     "from the previous sample, beyond the cap up to z (an experiment)"),
+    ("ao-<q>-thickness-infinite", "all", DEFAULT_EFFECT, {"SSILVB_FEATURES": "0", "_SSILVB_THICKNESS_MODEL": "0"},
+     {"SSILVB_Thickness": "10"}, "AO only, every sample 10 m thick: the bitmask with a horizon's thickness"),
     ("<q>-thickness-sides-no-footprint", "all", DEFAULT_EFFECT,
      {"_SSILVB_THICKNESS_SIDES": "1", "_SSILVB_SIDE_FOOTPRINT": "0"}, {},
      "the side-face bound without a board's footprint (a board's sample as deep as the bound alone)"),

@@ -314,6 +314,11 @@ bool SSILVB_VisibilityAdd(inout SSILVB_Visibility v, SSILVB_Slice s, SSILVB_Samp
     float capZ = SSILVB_BackCap(prm.thickness, smp.position.z);
     float backThickness = smp.thickness < 0.0 ? min(capZ, max(thickness, _SSILVB_SIDE_FOOTPRINT *
                                                               (dist - v.prevDist) * smp.position.z)) : thickness;
+#elif defined(_SSILVB_WIDE_FOOTPRINT) && SSILVB_THICKNESS_WIDE_SIGN
+    // An experiment (SSILVB/Settings.fxh): a wide surface's sample stands for the surface over its step from the
+    // previous sample beyond the cap, up to z; the joins keep its own thickness
+    float backThickness = smp.thickness < 0.0 ? max(thickness, min(smp.position.z, _SSILVB_WIDE_FOOTPRINT *
+                                                                   (dist - v.prevDist) * smp.position.z)) : thickness;
 #else
     float backThickness = thickness;
 #endif

@@ -167,6 +167,11 @@
 #ifndef _SSILVB_SIDE_FOOTPRINT
   #define _SSILVB_SIDE_FOOTPRINT 1.0
 #endif
+// _SSILVB_WIDE_FOOTPRINT, undefined by default (an experiment, without the side-face bound): the footprint for every
+// surface wider than the cap, beyond it: a wide sample's back face max(cap, min(z, this many times the depth a surface
+// receding at the joins' slope spans over its lateral distance from the previous sample)). At 3 the bitmask's AO
+// alone is behind GTAO's at Medium on none of the 26 test captures, but worse in the mean at Medium and Ultra: it
+// over-darkens where a horizon does (`ao-<q>-wide-footprint`; README, "Thickness from the surface's extent").
 // What a far sample (beyond the AO radius: indirect light only) lights: 1 every sector from its front face down
 // to the slice's edge, as a horizon does (default; the sectors its own bitmask leaves open below it look at
 // what it hides, of which the frame shows nothing) | 0 the sectors of its bitmask, as a near sample. Directional

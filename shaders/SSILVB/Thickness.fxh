@@ -81,10 +81,10 @@ float SSILVB_SideFaceBound(float3 P, float3 last, float3 n, float2 dir, float ga
 }
 #endif
 
-// One side of one line: walks from the pixel (uv, view depth z) along `dir` (pixels) until depth falls away.
-// Returns whether it fell within reachPx; `end` is the last tap on the surface (view space), `off` whether the walk
-// left the screen first.
-bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float focalPx, float2 tanHalfFov,
+// One side of one line: walks from the pixel (uv, view depth z, view position P) along `dir` (pixels) until depth
+// falls away. Returns whether it fell within reachPx; `end` is the last tap on the surface (view space), `off`
+// whether the walk left the screen first.
+bool SSILVB_SurfaceEnd(float2 uv, float z, float3 P, float2 dir, float reachPx, float focalPx, float2 tanHalfFov,
                        float2 pixelSize, float thickness, float3 n, out float sideBound, out float3 end,
                        out bool off)
 {
@@ -137,29 +137,28 @@ bool SSILVB_SurfaceEnd(float2 uv, float z, float2 dir, float reachPx, float foca
             zPrev = zt;
             last = SSILVB_ViewPosition(tuv, zt, tanHalfFov);
         }
-        sideBound = SSILVB_SideFaceBound(SSILVB_ViewPosition(uv, z, tanHalfFov), last, n, dir,
-                                         (d - lastD - _SSILVB_SIDE_GAP_OFFSET) * len, tanHalfFov, pixelSize);
+        sideBound = SSILVB_SideFaceBound(P, last, n, dir, (d - lastD - _SSILVB_SIDE_GAP_OFFSET) * len, tanHalfFov,
+                                         pixelSize);
     }
 #endif
     return fell;
 }
 
 // The width of the surface along line `dir` through the pixel, or `cap` where either side finds no fall.
-float SSILVB_SurfaceWidth(float2 uv, float z, float2 dir, float cap, float focalPx, float2 tanHalfFov,
+float SSILVB_SurfaceWidth(float2 uv, float z, float3 P, float2 dir, float cap, float focalPx, float2 tanHalfFov,
                           float2 pixelSize, float thickness, float3 n, inout float sideBound)
 {
     float reachPx = cap * focalPx / z; // the cap's extent in pixels at the pixel's depth
     float3 endA, endB;
     bool offA, offB;
     float boundA, boundB;
-    bool fellA = SSILVB_SurfaceEnd(uv, z, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, n, boundA, endA,
-                                   offA);
-    bool fellB = SSILVB_SurfaceEnd(uv, z, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, n, boundB, endB,
-                                   offB);
+    bool fellA = SSILVB_SurfaceEnd(uv, z, P, dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, n, boundA,
+                                   endA, offA);
+    bool fellB = SSILVB_SurfaceEnd(uv, z, P, -dir, reachPx, focalPx, tanHalfFov, pixelSize, thickness, n, boundB,
+                                   endB, offB);
     sideBound = min(sideBound, min(boundA, boundB));
 #ifdef _SSILVB_THICKNESS_HALF_WIDTH
     // A side that left the screen says nothing: take the other side's half-width twice, where that one fell
-    float3 P = SSILVB_ViewPosition(uv, z, tanHalfFov);
     if (fellA != fellB && (offA || offB))
         return min(2.0 * length((fellA ? endA : endB) - P), cap);
 #endif
@@ -172,19 +171,19 @@ float SSILVB_SurfaceThickness(float2 uv, float z, float3 n, float cap, float foc
                               float2 pixelSize, float thickness, out float width)
 {
     float sides = 1e30;
-    float across = max(SSILVB_SurfaceWidth(uv, z, float2(1.0, 0.0), cap, focalPx, tanHalfFov, pixelSize, thickness,
-                                           n, sides),
-                       SSILVB_SurfaceWidth(uv, z, float2(0.0, 1.0), cap, focalPx, tanHalfFov, pixelSize, thickness,
-                                           n, sides));
-    float diagonal = max(SSILVB_SurfaceWidth(uv, z, float2(1.0, 1.0), cap, focalPx, tanHalfFov, pixelSize, thickness,
-                                             n, sides),
-                         SSILVB_SurfaceWidth(uv, z, float2(1.0, -1.0), cap, focalPx, tanHalfFov, pixelSize, thickness,
-                                             n, sides));
+    float3 P = SSILVB_ViewPosition(uv, z, tanHalfFov);
+    float across = max(SSILVB_SurfaceWidth(uv, z, P, float2(1.0, 0.0), cap, focalPx, tanHalfFov, pixelSize,
+                                           thickness, n, sides),
+                       SSILVB_SurfaceWidth(uv, z, P, float2(0.0, 1.0), cap, focalPx, tanHalfFov, pixelSize,
+                                           thickness, n, sides));
+    float diagonal = max(SSILVB_SurfaceWidth(uv, z, P, float2(1.0, 1.0), cap, focalPx, tanHalfFov, pixelSize,
+                                             thickness, n, sides),
+                         SSILVB_SurfaceWidth(uv, z, P, float2(1.0, -1.0), cap, focalPx, tanHalfFov, pixelSize,
+                                             thickness, n, sides));
 #if _SSILVB_THICKNESS_SIDES
     // the bound is across the face; the bitmask's back face lies along the view ray (SSILVB/Bitmask.fxh), through a
     // board seen at a grazing angle the longer way
-    float3 V = normalize(SSILVB_ViewPosition(uv, z, tanHalfFov));
-    sides /= max(abs(dot(V, n)), 1e-3);
+    sides /= max(abs(dot(normalize(P), n)), 1e-3);
 #endif
     width = min(across, diagonal);
     return max(min(width, sides), 0.02 * cap);

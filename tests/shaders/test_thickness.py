@@ -11,6 +11,8 @@ import pytest
 
 from conftest import REPO, synthetic_capture
 from harness import run_effect
+from harness.bench.configs import builtin
+from harness.capture import synth
 
 SSILVB = REPO / "shaders" / "SSILVB.fx"
 EXTENT = {"_SSILVB_THICKNESS_MODEL": "2"}
@@ -118,8 +120,6 @@ def test_the_floor_beside_a_board_converges_with_the_footprint(gpu):
     dense, 16 x 32); with the side-face bound it converges (0.042, 0.024), but only with the footprint: a board's
     sample under sparse steps standing for the surface between it and the previous sample (_SSILVB_SIDE_FOOTPRINT;
     the bound alone misses the board at Ultra, 0.121). README, "Boards seen face-on"."""
-    from harness.bench.configs import builtin
-    from harness.capture import synth
     cap, hit = synthetic_capture("board", 320, 180, 60.0, "reversed")
     board = synth.SCENES["board"]()[1]
     ys, xs = np.mgrid[2:178:2, 2:318:2]
